@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The whole test suite, from a fresh clone: installs what it needs, builds once in
+# release, runs the Rust tests, then every end-to-end script in tests/e2e/ (each one
+# wraps its DDS processes in ../shared/tools/netns-run itself).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+export NETNS_RUN="${NETNS_RUN:-$ROOT/../shared/tools/netns-run}"
+start=$(date +%s)
+
+bash tests/setup.sh
+
+echo "== build (release)"
+cargo build --release --workspace --all-targets --locked
+
+echo "== cargo test (release)"
+cargo test --release --workspace --locked 2>&1 | tee target/cargo-test.log
+rust_pass=$(grep -E '^test result:' target/cargo-test.log | awk '{s+=$4} END {print s+0}')
+rust_fail=$(grep -E '^test result:' target/cargo-test.log | awk '{s+=$6} END {print s+0}')
+
+e2e_pass=0; e2e_fail=0; e2e_skip=0
+for t in tests/e2e/*.sh; do
+  [ -e "$t" ] || continue
+  echo "== e2e: $t"
+  set +e
+  timeout 900 bash "$t"
+  rc=$?
+  set -e
+  case $rc in
+    0) e2e_pass=$((e2e_pass+1));;
+    77) echo "   skipped: $t"; e2e_skip=$((e2e_skip+1));;
+    *) echo "   FAILED ($rc): $t"; e2e_fail=$((e2e_fail+1));;
+  esac
+done
+
+echo "== done in $(( $(date +%s) - start )) s"
+echo "rust: $rust_pass passed, $rust_fail failed; e2e: $e2e_pass passed, $e2e_fail failed, $e2e_skip skipped"
+echo "$((rust_pass+e2e_pass)) passed, $((rust_fail+e2e_fail)) failed, $e2e_skip skipped"
+[ "$rust_fail" -eq 0 ] && [ "$e2e_fail" -eq 0 ]
