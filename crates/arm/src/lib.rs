@@ -1,1 +1,408 @@
-//! placeholder
+//! URDF serial-chain arm model: forward kinematics, tool Jacobian and drift, RNEA, CRBA,
+//! gravity, and (in [`constraint`]) the plane constraint with the reduced quantities of
+//! the paper (Bartolini, Ferrara, Punta 2000, §4; restated in `ALGORITHM.md` §3).
+//!
+//! Dynamics convention (ALGORITHM.md §3, eq. 14):
+//!
+//! ```text
+//! M(q) q'' + C(q, q') q' + g(q) = τ + Jᵀ(q) λ
+//! ```
+//!
+//! so [`Data::bias`] is `C(q,q')q' + g(q)` and [`Data::gravity_torque`] is `g(q)` — the
+//! torque that *holds* the arm against gravity (Pinocchio's `nle` and `g`). Gravity is a
+//! model parameter ([`Model::gravity`], default `(0, 0, −9.81)` m/s² like Pinocchio).
+//!
+//! The model is immutable after [`Model::from_urdf_str`]; every evaluation writes into a
+//! reusable [`Data`] workspace and allocates nothing.
+//!
+//! All spatial quantities are computed in the world frame (spatial vectors taken at the
+//! world origin), which makes the composite-rigid-body sums of CRBA plain additions.
+#![warn(missing_docs)]
+
+use std::path::Path;
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
+
+pub mod constraint;
+pub use constraint::{
+    compute_reduced, ConstraintError, Partition, Plane, PlaneTerms, Reduced,
+};
+
+/// Errors while building a [`Model`] from URDF.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The URDF file could not be read.
+    #[error("cannot read URDF file {path}: {source}")]
+    Io {
+        /// Path as given.
+        path: String,
+        /// Underlying I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The XML is not valid URDF.
+    #[error("cannot parse URDF: {0}")]
+    Parse(String),
+    /// The tool frame names no link of the robot.
+    #[error("unknown tool link '{0}'")]
+    UnknownToolLink(String),
+    /// The kinematic tree is not a serial chain (of its movable joints), or has no/many roots or a cycle.
+    #[error("not a serial chain: {0}")]
+    NotSerialChain(String),
+    /// A joint type other than revolute, continuous, prismatic or fixed.
+    #[error("joint '{joint}' has unsupported type {kind} (only revolute, continuous, prismatic and fixed are supported)")]
+    UnsupportedJoint {
+        /// Joint name.
+        joint: String,
+        /// URDF joint type.
+        kind: String,
+    },
+    /// A joint axis of zero (or non-finite) length.
+    #[error("joint '{0}' has a zero or non-finite axis")]
+    BadAxis(String),
+    /// A non-finite number, or a negative mass, in an origin or inertial element.
+    #[error("invalid value in {0}")]
+    InvalidValue(String),
+}
+
+/// Limits of one actuated joint, as read from the URDF `<limit>` element.
+///
+/// Continuous joints have `lower = −∞`, `upper = +∞`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limit (rad or m).
+    pub lower: f64,
+    /// Upper position limit (rad or m).
+    pub upper: f64,
+    /// Velocity limit (rad/s or m/s).
+    pub velocity: f64,
+    /// Effort limit (N·m or N).
+    pub effort: f64,
+}
+
+/// URDF `<dynamics>` of one actuated joint (0 when absent).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointDynamics {
+    /// Viscous damping coefficient (N·m·s/rad or N·s/m).
+    pub damping: f64,
+    /// Coulomb friction (N·m or N).
+    pub friction: f64,
+}
+
+/// Type of an actuated joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis (revolute and continuous).
+    Revolute,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+/// Rigid-body inertia in a body frame: mass, centre of mass, rotational inertia about the COM.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Inertia {
+    pub(crate) mass: f64,
+    pub(crate) com: Vector3<f64>,
+    pub(crate) i_com: Matrix3<f64>,
+}
+
+/// One moving body (the child link of an actuated joint, with all links fixed to it merged in).
+#[derive(Debug, Clone)]
+pub(crate) struct Body {
+    /// Rotation parent-body frame → joint frame (before the joint motion).
+    pub(crate) rot: Matrix3<f64>,
+    /// Joint-frame origin in the parent body frame.
+    pub(crate) trans: Vector3<f64>,
+    /// Unit joint axis in the joint (= body) frame.
+    pub(crate) axis: Vector3<f64>,
+    pub(crate) kind: JointKind,
+    pub(crate) inertia: Inertia,
+}
+
+/// A link's attachment: the moving body it is rigidly fixed to (0 = the fixed base,
+/// i = actuated joint i−1's child) and its pose in that body's frame.
+#[derive(Debug, Clone)]
+pub(crate) struct LinkFrame {
+    pub(crate) body: usize,
+    pub(crate) rot: Matrix3<f64>,
+    pub(crate) trans: Vector3<f64>,
+}
+
+/// Identifier of a link frame of the model (see [`Model::link_id`], [`link_pose`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct LinkId(pub(crate) usize);
+
+/// Kinematic and inertial model of a serial arm (immutable after building).
+///
+/// Built from URDF: revolute, continuous, prismatic and fixed joints with arbitrary origins
+/// (xyz + rpy) and axes (normalised). Links attached by fixed joints are merged into their
+/// moving parent (inertia and frames). The fixed base is the URDF root link; its inertia
+/// is irrelevant.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub(crate) name: String,
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) joint_names: Vec<String>,
+    pub(crate) limits: Vec<JointLimits>,
+    pub(crate) dynamics: Vec<JointDynamics>,
+    pub(crate) link_names: Vec<String>,
+    pub(crate) links: Vec<LinkFrame>,
+    pub(crate) tool_frame: String,
+    pub(crate) tool: LinkFrame,
+    pub(crate) gravity: Vector3<f64>,
+}
+
+impl Model {
+    /// Build from URDF text. `tool_frame` names the link whose origin is the tool point
+    /// (any link, also one attached by fixed joints).
+    pub fn from_urdf_str(xml: &str, tool_frame: &str) -> Result<Model, ModelError> {
+        let _ = (xml, tool_frame);
+        unimplemented!()
+    }
+
+    /// Read and build from a URDF file (see [`Model::from_urdf_str`]).
+    pub fn from_urdf_file(path: impl AsRef<Path>, tool_frame: &str) -> Result<Model, ModelError> {
+        let p = path.as_ref();
+        let xml = std::fs::read_to_string(p).map_err(|source| ModelError::Io {
+            path: p.display().to_string(),
+            source,
+        })?;
+        Model::from_urdf_str(&xml, tool_frame)
+    }
+
+    /// Robot name from the URDF.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of actuated (non-fixed) joints, n.
+    pub fn nv(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Actuated joint names in model order (root to tip).
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// Model index of an actuated joint.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joint_names.iter().position(|n| n == name)
+    }
+
+    /// Limits per actuated joint, model order.
+    pub fn joint_limits(&self) -> &[JointLimits] {
+        &self.limits
+    }
+
+    /// URDF damping / friction per actuated joint, model order.
+    pub fn joint_dynamics(&self) -> &[JointDynamics] {
+        &self.dynamics
+    }
+
+    /// Kind (revolute / prismatic) of each actuated joint.
+    pub fn joint_kind(&self, i: usize) -> Option<JointKind> {
+        self.bodies.get(i).map(|b| b.kind)
+    }
+
+    /// Name of the tool link.
+    pub fn tool_frame(&self) -> &str {
+        &self.tool_frame
+    }
+
+    /// Id of a link frame (any URDF link), for [`link_pose`].
+    pub fn link_id(&self, link: &str) -> Option<LinkId> {
+        self.link_names.iter().position(|n| n == link).map(LinkId)
+    }
+
+    /// Gravity acceleration in world axes (default `(0, 0, −9.81)` m/s²).
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+
+    /// The same model under another gravity vector.
+    pub fn with_gravity(mut self, g: Vector3<f64>) -> Model {
+        self.gravity = g;
+        self
+    }
+
+    /// Plant uncertainty: every moving body's mass times `mass_scale` and its rotational
+    /// inertia about its COM times `inertia_scale` (COM positions unchanged).
+    pub fn with_mass_scale(&self, mass_scale: f64, inertia_scale: f64) -> Model {
+        let mut m = self.clone();
+        for b in &mut m.bodies {
+            b.inertia.mass *= mass_scale;
+            b.inertia.i_com *= inertia_scale;
+        }
+        m
+    }
+
+    /// A rigid payload fixed to the tool frame: `mass` (kg), its COM in tool-frame
+    /// coordinates, its rotational inertia about its COM in tool-frame axes.
+    pub fn with_tool_payload(
+        &self,
+        mass: f64,
+        com_in_tool: Vector3<f64>,
+        inertia_about_com: Matrix3<f64>,
+    ) -> Model {
+        let _ = (mass, com_in_tool, inertia_about_com);
+        unimplemented!()
+    }
+}
+
+/// Reusable evaluation workspace for one [`Model`]; results are public fields.
+///
+/// Which fields are valid depends on the last call: see each function.
+#[derive(Debug, Clone)]
+pub struct Data {
+    /// Joint-space mass matrix M(q), n×n (upper and lower triangles filled).
+    pub mass_matrix: DMatrix<f64>,
+    /// Bias C(q,q')q' + g(q), n (Pinocchio's `nle`).
+    pub bias: DVector<f64>,
+    /// Gravity torque g(q), n.
+    pub gravity_torque: DVector<f64>,
+    /// Output of [`rnea`]: τ = M q'' + C q' + g.
+    pub tau: DVector<f64>,
+    /// Tool-frame origin, world coordinates (m).
+    pub tool_position: Vector3<f64>,
+    /// Tool-frame orientation `world_R_tool`.
+    pub tool_rotation: Matrix3<f64>,
+    /// Tool Jacobian, 6×n: rows 0..3 = ∂p_tool/∂q (world axes), rows 3..6 = angular
+    /// velocity Jacobian (world axes).
+    pub tool_jacobian: DMatrix<f64>,
+    /// J'(q,q')·q', same row layout as [`Data::tool_jacobian`]: the classical acceleration of
+    /// the tool origin (rows 0..3) and the angular acceleration (rows 3..6) at q'' = 0.
+    pub tool_drift: Vector6<f64>,
+    // --- private scratch (one entry per moving body, index 0 = base) ---
+    pub(crate) nv: usize,
+    pub(crate) rot: Vec<Matrix3<f64>>,
+    pub(crate) pos: Vec<Vector3<f64>>,
+    /// World joint axis.
+    pub(crate) axis_w: Vec<Vector3<f64>>,
+    /// Motion subspace, spatial at world origin: angular, linear.
+    pub(crate) s_ang: Vec<Vector3<f64>>,
+    pub(crate) s_lin: Vec<Vector3<f64>>,
+    /// Spatial velocity, angular / linear (at world origin).
+    pub(crate) v_ang: Vec<Vector3<f64>>,
+    pub(crate) v_lin: Vec<Vector3<f64>>,
+    /// Spatial acceleration (angular, linear).
+    pub(crate) a_ang: Vec<Vector3<f64>>,
+    pub(crate) a_lin: Vec<Vector3<f64>>,
+    /// Spatial force (moment about world origin, force).
+    pub(crate) f_ang: Vec<Vector3<f64>>,
+    pub(crate) f_lin: Vec<Vector3<f64>>,
+    /// World spatial inertia: mass, first moment m·c, rotational inertia about world origin.
+    pub(crate) in_m: Vec<f64>,
+    pub(crate) in_h: Vec<Vector3<f64>>,
+    pub(crate) in_i: Vec<Matrix3<f64>>,
+    /// Composite inertia (same representation).
+    pub(crate) cc_m: Vec<f64>,
+    pub(crate) cc_h: Vec<Vector3<f64>>,
+    pub(crate) cc_i: Vec<Matrix3<f64>>,
+}
+
+impl Data {
+    /// Workspace sized for `model` (allocates; do it once).
+    pub fn new(model: &Model) -> Data {
+        let n = model.nv();
+        let z3 = Vector3::zeros();
+        let m3 = Matrix3::zeros();
+        Data {
+            mass_matrix: DMatrix::zeros(n, n),
+            bias: DVector::zeros(n),
+            gravity_torque: DVector::zeros(n),
+            tau: DVector::zeros(n),
+            tool_position: z3,
+            tool_rotation: Matrix3::identity(),
+            tool_jacobian: DMatrix::zeros(6, n),
+            tool_drift: Vector6::zeros(),
+            nv: n,
+            rot: vec![Matrix3::identity(); n + 1],
+            pos: vec![z3; n + 1],
+            axis_w: vec![z3; n + 1],
+            s_ang: vec![z3; n + 1],
+            s_lin: vec![z3; n + 1],
+            v_ang: vec![z3; n + 1],
+            v_lin: vec![z3; n + 1],
+            a_ang: vec![z3; n + 1],
+            a_lin: vec![z3; n + 1],
+            f_ang: vec![z3; n + 1],
+            f_lin: vec![z3; n + 1],
+            in_m: vec![0.0; n + 1],
+            in_h: vec![z3; n + 1],
+            in_i: vec![m3; n + 1],
+            cc_m: vec![0.0; n + 1],
+            cc_h: vec![z3; n + 1],
+            cc_i: vec![m3; n + 1],
+        }
+    }
+
+    /// World pose (origin, `world_R_body`) of moving body `i` (0 = base, i = child of
+    /// actuated joint i−1), valid after any kinematic evaluation.
+    pub fn body_pose(&self, i: usize) -> Option<(Vector3<f64>, Matrix3<f64>)> {
+        Some((*self.pos.get(i)?, *self.rot.get(i)?))
+    }
+}
+
+/// Forward kinematics: every body pose and the tool pose (`tool_position`, `tool_rotation`).
+///
+/// `q` must have length [`Model::nv`]; otherwise (never panicking) the outputs are set to NaN.
+pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
+    let _ = (model, data, q);
+    unimplemented!()
+}
+
+/// Forward kinematics plus the 6×n tool Jacobian `tool_jacobian`.
+pub fn compute_tool_jacobian(model: &Model, data: &mut Data, q: &[f64]) {
+    let _ = (model, data, q);
+    unimplemented!()
+}
+
+/// One full model evaluation at (q, q'): tool pose, `tool_jacobian`, `tool_drift`,
+/// `mass_matrix` M(q), `bias` C(q,q')q' + g(q) and `gravity_torque` g(q).
+///
+/// Allocation-free. This is what the controller and the simulator call each step.
+pub fn compute_all_terms(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) {
+    let _ = (model, data, q, v);
+    unimplemented!()
+}
+
+/// Recursive Newton–Euler inverse dynamics: τ = M(q) a + C(q,v) v + g(q), written to
+/// `data.tau` (also updates the body poses).
+pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> &'d DVector<f64> {
+    let _ = (model, q, v, a);
+    unimplemented!();
+    #[allow(unreachable_code)]
+    &data.tau
+}
+
+/// Composite-rigid-body algorithm: the mass matrix M(q) into `data.mass_matrix` (full, symmetric).
+pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d DMatrix<f64> {
+    let _ = (model, q);
+    unimplemented!();
+    #[allow(unreachable_code)]
+    &data.mass_matrix
+}
+
+/// Bias C(q,v)v + g(q) into `data.bias`.
+pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> &'d DVector<f64> {
+    let _ = (model, q, v);
+    unimplemented!();
+    #[allow(unreachable_code)]
+    &data.bias
+}
+
+/// Gravity torque g(q) into `data.gravity_torque`.
+pub fn compute_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d DVector<f64> {
+    let _ = (model, q);
+    unimplemented!();
+    #[allow(unreachable_code)]
+    &data.gravity_torque
+}
+
+/// World pose (position, `world_R_link`) of any link, from the body poses of the last
+/// kinematic evaluation.
+pub fn link_pose(model: &Model, data: &Data, link: LinkId) -> (Vector3<f64>, Matrix3<f64>) {
+    let _ = (model, data, link);
+    unimplemented!()
+}
