@@ -106,6 +106,24 @@ pub(crate) struct Inertia {
     pub(crate) i_com: Matrix3<f64>,
 }
 
+impl Inertia {
+    pub(crate) fn zero() -> Inertia {
+        Inertia { mass: 0.0, com: Vector3::zeros(), i_com: Matrix3::zeros() }
+    }
+
+    /// Sum of two rigid bodies expressed in the same frame (parallel-axis theorem).
+    pub(crate) fn merged(&self, o: &Inertia) -> Inertia {
+        let m = self.mass + o.mass;
+        if m <= 0.0 {
+            return Inertia { mass: 0.0, com: Vector3::zeros(), i_com: self.i_com + o.i_com };
+        }
+        let com = (self.com * self.mass + o.com * o.mass) / m;
+        let shift = |d: Vector3<f64>| Matrix3::identity() * d.norm_squared() - d * d.transpose();
+        let i_com = self.i_com + shift(self.com - com) * self.mass + o.i_com + shift(o.com - com) * o.mass;
+        Inertia { mass: m, com, i_com }
+    }
+}
+
 /// One moving body (the child link of an actuated joint, with all links fixed to it merged in).
 #[derive(Debug, Clone)]
 pub(crate) struct Body {
@@ -155,9 +173,14 @@ pub struct Model {
 impl Model {
     /// Build from URDF text. `tool_frame` names the link whose origin is the tool point
     /// (any link, also one attached by fixed joints).
+    ///
+    /// The movable (revolute, continuous, prismatic) joints must form one chain from the
+    /// root link; fixed joints may appear anywhere (also as side branches), their child
+    /// links are merged into the moving body they hang from. Floating, planar and
+    /// spherical joints are refused.
     pub fn from_urdf_str(xml: &str, tool_frame: &str) -> Result<Model, ModelError> {
-        let _ = (xml, tool_frame);
-        unimplemented!()
+        let robot = urdf_rs::read_from_string(xml).map_err(|e| ModelError::Parse(e.to_string()))?;
+        build::build(&robot, tool_frame)
     }
 
     /// Read and build from a URDF file (see [`Model::from_urdf_str`]).
@@ -245,8 +268,19 @@ impl Model {
         com_in_tool: Vector3<f64>,
         inertia_about_com: Matrix3<f64>,
     ) -> Model {
-        let _ = (mass, com_in_tool, inertia_about_com);
-        unimplemented!()
+        let mut m = self.clone();
+        let b = m.tool.body;
+        if b == 0 {
+            // Fixed to the base: no effect on the dynamics.
+            return m;
+        }
+        let payload = Inertia {
+            mass,
+            com: m.tool.trans + m.tool.rot * com_in_tool,
+            i_com: m.tool.rot * inertia_about_com * m.tool.rot.transpose(),
+        };
+        m.bodies[b - 1].inertia = m.bodies[b - 1].inertia.merged(&payload);
+        m
     }
 }
 
@@ -344,65 +378,6 @@ impl Data {
     }
 }
 
-/// Forward kinematics: every body pose and the tool pose (`tool_position`, `tool_rotation`).
-///
-/// `q` must have length [`Model::nv`]; otherwise (never panicking) the outputs are set to NaN.
-pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
-    let _ = (model, data, q);
-    unimplemented!()
-}
-
-/// Forward kinematics plus the 6×n tool Jacobian `tool_jacobian`.
-pub fn compute_tool_jacobian(model: &Model, data: &mut Data, q: &[f64]) {
-    let _ = (model, data, q);
-    unimplemented!()
-}
-
-/// One full model evaluation at (q, q'): tool pose, `tool_jacobian`, `tool_drift`,
-/// `mass_matrix` M(q), `bias` C(q,q')q' + g(q) and `gravity_torque` g(q).
-///
-/// Allocation-free. This is what the controller and the simulator call each step.
-pub fn compute_all_terms(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) {
-    let _ = (model, data, q, v);
-    unimplemented!()
-}
-
-/// Recursive Newton–Euler inverse dynamics: τ = M(q) a + C(q,v) v + g(q), written to
-/// `data.tau` (also updates the body poses).
-pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> &'d DVector<f64> {
-    let _ = (model, q, v, a);
-    unimplemented!();
-    #[allow(unreachable_code)]
-    &data.tau
-}
-
-/// Composite-rigid-body algorithm: the mass matrix M(q) into `data.mass_matrix` (full, symmetric).
-pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d DMatrix<f64> {
-    let _ = (model, q);
-    unimplemented!();
-    #[allow(unreachable_code)]
-    &data.mass_matrix
-}
-
-/// Bias C(q,v)v + g(q) into `data.bias`.
-pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> &'d DVector<f64> {
-    let _ = (model, q, v);
-    unimplemented!();
-    #[allow(unreachable_code)]
-    &data.bias
-}
-
-/// Gravity torque g(q) into `data.gravity_torque`.
-pub fn compute_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d DVector<f64> {
-    let _ = (model, q);
-    unimplemented!();
-    #[allow(unreachable_code)]
-    &data.gravity_torque
-}
-
-/// World pose (position, `world_R_link`) of any link, from the body poses of the last
-/// kinematic evaluation.
-pub fn link_pose(model: &Model, data: &Data, link: LinkId) -> (Vector3<f64>, Matrix3<f64>) {
-    let _ = (model, data, link);
-    unimplemented!()
-}
+mod build;
+mod algo;
+pub use algo::*;
