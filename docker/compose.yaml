@@ -1,0 +1,91 @@
+# hybrid-smc: the simulator and the controller in two containers, talking ROS 2 (DDS)
+# over the compose network `dds`.
+#
+#   docker compose -f docker/compose.yaml up                      sim + controller
+#   docker compose -f docker/compose.yaml --profile demo up --exit-code-from demo
+#                                                                 + a monitor printing convergence
+#   docker compose -f docker/compose.yaml --profile ros2 run --rm ros2 \
+#       ros2 topic pub --once /hybrid_smc/force_setpoint std_msgs/msg/Float64 "{data: 15.0}"
+#
+# Environment: ROS_DOMAIN_ID (default 0), HSMC_SCENARIO (a file name in
+# config/scenarios/ without .yaml, default paper), HSMC_CONFIG_DIR (the directory
+# mounted at /etc/hybrid-smc, default ../config), RUST_LOG, HSMC_TAG (image tag).
+# Offline (no registry): docker/build-offline.sh, then add -f docker/compose.offline.yaml.
+# Needs docker compose v2, or docker-compose >= 1.28 (profiles).
+
+x-node: &node
+  image: hybrid-smc/hybrid-smc:${HSMC_TAG:-latest}
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+  init: true
+  environment:
+    ROS_DOMAIN_ID: ${ROS_DOMAIN_ID:-0}
+    RUST_LOG: ${RUST_LOG:-info}
+    HSMC_SCENARIO: ${HSMC_SCENARIO:-paper}
+  volumes:
+    # the image carries the config at /etc/hybrid-smc; this mount overrides it
+    - ${HSMC_CONFIG_DIR:-../config}:/etc/hybrid-smc:ro
+  networks: [dds]
+  stop_signal: SIGTERM
+  stop_grace_period: 5s
+  restart: "no"
+
+services:
+  sim:
+    <<: *node
+    hostname: sim
+    command:
+      - sim
+      - --ros-args
+      - --params-file
+      - /etc/hybrid-smc/sim.yaml
+      - --params-file
+      - /etc/hybrid-smc/scenarios/${HSMC_SCENARIO:-paper}.yaml
+
+  controller:
+    <<: *node
+    hostname: controller
+    depends_on: [sim]
+    command:
+      - controller
+      - --ros-args
+      - --params-file
+      - /etc/hybrid-smc/controller.yaml
+      - --params-file
+      - /etc/hybrid-smc/scenarios/${HSMC_SCENARIO:-paper}.yaml
+
+  # Prints convergence (from /hybrid_smc/state, /wrench, /joint_states), exits 0 when
+  # converged. HSMC_DEMO_FORCE=N: then publish a new force setpoint and wait for it too.
+  demo:
+    image: hybrid-smc/pypeer:${HSMC_TAG:-latest}
+    build:
+      context: .
+      dockerfile: peer.Dockerfile
+    profiles: [demo]
+    init: true
+    depends_on: [sim, controller]
+    environment:
+      ROS_DOMAIN_ID: ${ROS_DOMAIN_ID:-0}
+      HSMC_DEMO_FORCE: ${HSMC_DEMO_FORCE:-}
+    entrypoint: ["/bin/sh", "-c"]
+    command:
+      - exec python3 /opt/hybrid-smc/peer/monitor.py --timeout 120 $${HSMC_DEMO_FORCE:+--then-force $$HSMC_DEMO_FORCE}
+    networks: [dds]
+
+  # ROS 2 Jazzy command line (Fast DDS, ROS 2's default RMW):
+  #   docker compose -f docker/compose.yaml --profile ros2 run --rm ros2            (a shell)
+  #   ... run --rm ros2 ros2 topic echo /wrench
+  ros2:
+    image: ros:jazzy-ros-core
+    profiles: [ros2]
+    environment:
+      ROS_DOMAIN_ID: ${ROS_DOMAIN_ID:-0}
+    command: ["bash"]
+    stdin_open: true
+    tty: true
+    networks: [dds]
+
+networks:
+  dds:
+    driver: bridge

@@ -1,0 +1,16 @@
+# Offline runtime image (built by docker/build-offline.sh, context = a scratch dir with
+# the stripped binary and config/). Same layout as the final stage of docker/Dockerfile.
+ARG BASE=hybrid-smc/base:local
+FROM ${BASE}
+RUN groupadd --system --gid 10001 hybrid \
+ && useradd --system --uid 10001 --gid hybrid --home-dir /var/lib/hybrid-smc --create-home \
+      --shell /usr/sbin/nologin hybrid
+COPY hybrid-smc /usr/local/bin/hybrid-smc
+COPY config/ /etc/hybrid-smc/
+ENV HYBRID_SMC_CONFIG_DIR=/etc/hybrid-smc \
+    ROS_DOMAIN_ID=0 \
+    RUST_LOG=info
+USER hybrid
+WORKDIR /var/lib/hybrid-smc
+ENTRYPOINT ["/usr/local/bin/hybrid-smc"]
+CMD ["--help"]

@@ -1,0 +1,216 @@
+#!/usr/bin/env python3
+"""The docker compose test's DDS peer (runs in its own container, hybrid-smc/pypeer):
+one phase per call, driven by tests/docker/run.sh, one JSON line of findings at the end.
+
+  converge --force N   the stack converges at its initial setpoint; then publish
+                       /hybrid_smc/force_setpoint N exactly as `ros2 topic pub` would
+                       (std_msgs::msg::dds_::Float64_, reliable) and check that the
+                       controller takes it, converges, and the simulated wrench |F| follows
+  safe                 (sim stopped) the controller keeps publishing and shows a safe
+                       state: phase != running on /hybrid_smc/state, or a /diagnostics
+                       status at ERROR/STALE level
+  recover --force N    (sim started again) running and converged again at N, |F| ≈ N
+exit 0 pass, 1 fail, 3 (safe only) controller alive but no safe state visible."""
+import argparse
+import json
+import math
+import sys
+import time
+
+from hsmc_peer import Convergence, Peer, diag_summary, s1_max, wrench_force
+import hsmc_dds as m
+
+FINDINGS = {}
+
+
+def say(msg):
+    print(f"[peer {time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def done(code, **kw):
+    FINDINGS.update(kw)
+    FINDINGS["pass"] = code == 0
+    print("RESULT " + json.dumps(FINDINGS, sort_keys=True), flush=True)
+    sys.exit(code)
+
+
+def fmt_state(st):
+    if st is None:
+        return "no state"
+    return (f"phase {st.phase}/{st.phase_name} lambda {st.lambda_:.3f} lambda_d {st.lambda_d:.3f} "
+            f"max|s1| {s1_max(st):.2e} steps {st.steps}")
+
+
+def wait_for(p, pred, timeout, label, every=2.0):
+    """Poll until pred() is truthy; progress lines every `every` s. Returns the value or None."""
+    t0 = time.monotonic()
+    nxt = t0
+    while time.monotonic() - t0 < timeout:
+        p.poll()
+        v = pred()
+        if v:
+            return v
+        if time.monotonic() >= nxt:
+            w = p.wrench.sample
+            say(f"{label}: {fmt_state(p.state.sample)}; |F| "
+                f"{wrench_force(w) if w is not None else math.nan:.3f}; samples state {p.state.count} "
+                f"wrench {p.wrench.count} joints {p.joints.count}")
+            nxt += every
+        time.sleep(0.02)
+    return None
+
+
+def converged_with_wrench(p, conv, target, wrench_tol):
+    """Convergence on /hybrid_smc/state AND the sim's /wrench |F| within tol of target."""
+    st = p.state.sample if p.state.age() < 0.5 else None
+    w = p.wrench.sample if p.wrench.age() < 0.5 else None
+    if w is not None and target is not None and abs(wrench_force(w) - target) > wrench_tol:
+        conv.update(None)
+        return False
+    return conv.update(st) and (target is None or w is not None)
+
+
+def phase_converge(p, a):
+    t0 = time.monotonic()
+    if not wait_for(p, lambda: p.state.count > 0 and p.wrench.count > 0 and p.joints.count > 0,
+                    a.timeout, "discovery"):
+        done(1, error="no samples on rt/hybrid_smc/state, rt/wrench, rt/joint_states",
+             counts=[p.state.count, p.wrench.count, p.joints.count])
+    FINDINGS["discovery_s"] = round(time.monotonic() - t0, 2)
+    conv = Convergence(hold=a.hold)
+    if not wait_for(p, lambda: conv.update(p.state.sample if p.state.age() < 0.5 else None),
+                    a.timeout, "initial convergence"):
+        done(1, error="no convergence at the initial setpoint", last=fmt_state(p.state.sample))
+    st = p.state.sample
+    FINDINGS["initial"] = {"s": round(time.monotonic() - t0, 2), "lambda": st.lambda_, "lambda_d": st.lambda_d,
+                           "wrench_F": wrench_force(p.wrench.sample)}
+    say(f"converged at the initial setpoint: {fmt_state(st)}")
+    n = p.publish_force(a.force)
+    if n == 0:
+        done(1, error="no reader matched rt/hybrid_smc/force_setpoint (reliable Float64_)")
+    say(f"published rt/hybrid_smc/force_setpoint data={a.force} (reliable) to {n} reader(s)")
+    t1 = time.monotonic()
+    # a later duplicate write is harmless (same setpoint) and covers a lost first sample
+    # the way `ros2 topic pub` at 1 Hz would
+    resent = [False]
+
+    def taken():
+        if not resent[0] and time.monotonic() - t1 > 2.0:
+            p.force_writer.write(m.Float64(data=a.force))
+            resent[0] = True
+        st = p.state.sample
+        return st is not None and abs(st.lambda_d - a.force) < 1e-6 * max(1.0, abs(a.force))
+
+    if not wait_for(p, taken, a.timeout, "setpoint taken"):
+        done(1, error="controller did not take the new force setpoint", last=fmt_state(p.state.sample))
+    FINDINGS["setpoint_taken_s"] = round(time.monotonic() - t1, 2)
+    conv = Convergence(hold=a.hold, target=a.force)
+    if not wait_for(p, lambda: converged_with_wrench(p, conv, a.force, a.wrench_tol), a.timeout,
+                    f"convergence at {a.force} N"):
+        done(1, error="no convergence at the new force setpoint", last=fmt_state(p.state.sample),
+             wrench_F=wrench_force(p.wrench.sample) if p.wrench.sample else None)
+    st, w = p.state.sample, p.wrench.sample
+    FINDINGS["new_setpoint"] = {"s": round(time.monotonic() - t1, 2), "lambda": st.lambda_,
+                                "lambda_d": st.lambda_d, "wrench_F": wrench_force(w)}
+    say(f"converged at {a.force} N: {fmt_state(st)}, |F| {wrench_force(w):.3f} N")
+    done(0)
+
+
+def phase_safe(p, a):
+    t0 = time.monotonic()
+    seen = {"phases": set(), "diag_levels": set(), "diag_msgs": set(), "tau_max": 0.0, "tau_finite": True}
+
+    def on_state(st):
+        seen["phases"].add(f"{st.phase}/{st.phase_name}")
+
+    def on_diag(d):
+        lvl, msg = diag_summary(d)
+        if lvl is not None:
+            seen["diag_levels"].add(int(lvl))
+            if lvl >= 1:
+                seen["diag_msgs"].add(msg[:200])
+
+    def on_cmd(c):
+        for x in c.data:
+            if not math.isfinite(x):
+                seen["tau_finite"] = False
+            else:
+                seen["tau_max"] = max(seen["tau_max"], abs(x))
+
+    def safe():
+        p.poll(on_diag=on_diag, on_state=on_state, on_cmd=on_cmd)
+        st = p.state.sample
+        if st is not None and p.state.age() < 1.0 and st.phase != 1:
+            return f"state phase {st.phase}/{st.phase_name}"
+        d = p.diag.sample
+        lvl, msg = diag_summary(d)
+        if d is not None and p.diag.age() < 3.0 and lvl is not None and lvl >= 2:
+            return f"diagnostics level {lvl}: {msg[:200]}"
+        return None
+
+    # sample what the controller says for the whole window (so that a late state is seen)
+    how = None
+    while time.monotonic() - t0 < a.timeout and how is None:
+        how = safe()
+        time.sleep(0.02)
+    t_safe = time.monotonic() - t0
+    # observe a little longer: the controller keeps publishing while safe?
+    c0 = p.state.count
+    end = time.monotonic() + 2.0
+    while time.monotonic() < end:
+        p.poll(on_diag=on_diag, on_state=on_state, on_cmd=on_cmd)
+        time.sleep(0.02)
+    alive = p.state.count > c0 or p.diag.age() < 3.0
+    out = {k: sorted(v) if isinstance(v, set) else v for k, v in seen.items()}
+    out.update(controller_publishing=alive, last=fmt_state(p.state.sample),
+               wrench_age_s=None if p.wrench.t is None else round(p.wrench.age(), 2))
+    if how:
+        say(f"safe reaction after {t_safe:.2f} s (from the peer's start): {how}")
+        done(0, safe=how, safe_after_s=round(t_safe, 2), **out)
+    if alive:
+        say("controller still publishing but shows no safe state")
+        done(3, safe=None, **out)
+    done(1, safe=None, error="controller silent", **out)
+
+
+def phase_recover(p, a):
+    t0 = time.monotonic()
+    rearmed = [False]
+
+    def ok():
+        st = p.state.sample
+        if a.rearm_topic and not rearmed[0] and st is not None and st.phase == 2 and p.wrench.age() < 0.5:
+            # fresh data again but still in fault: re-arm explicitly (never a silent resume)
+            w = p.writer(a.rearm_topic, m.Empty)
+            if w.get_publication_matched_status().current_count > 0:
+                w.write(m.Empty())
+                rearmed[0] = True
+                say(f"fresh data, phase fault: published {a.rearm_topic}")
+        return converged_with_wrench(p, conv, a.force, a.wrench_tol)
+
+    conv = Convergence(hold=a.hold, target=a.force)
+    if not wait_for(p, ok, a.timeout, "recovery"):
+        done(1, error="no recovery", last=fmt_state(p.state.sample), rearm_sent=rearmed[0],
+             wrench_age_s=None if p.wrench.t is None else round(p.wrench.age(), 2))
+    st = p.state.sample
+    say(f"recovered: {fmt_state(st)}, |F| {wrench_force(p.wrench.sample):.3f} N")
+    done(0, recovered_s=round(time.monotonic() - t0, 2), rearm_sent=rearmed[0], lambda_=st.lambda_,
+         wrench_F=wrench_force(p.wrench.sample))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("phase", choices=["converge", "safe", "recover"])
+    ap.add_argument("--force", type=float, default=15.0)
+    ap.add_argument("--timeout", type=float, default=60.0)
+    ap.add_argument("--hold", type=float, default=1.0)
+    ap.add_argument("--wrench-tol", type=float, default=0.75, help="N, |F| vs the force setpoint")
+    ap.add_argument("--rearm-topic", default="", help="std_msgs/Empty topic that re-arms the controller")
+    a = ap.parse_args()
+    FINDINGS["phase"] = a.phase
+    p = Peer()
+    {"converge": phase_converge, "safe": phase_safe, "recover": phase_recover}[a.phase](p, a)
+
+
+if __name__ == "__main__":
+    main()
