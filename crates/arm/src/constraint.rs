@@ -95,9 +95,21 @@ impl Plane {
     }
 
     /// Φ, J and J'q' from `data` after [`crate::compute_all_terms`] (tool pose, Jacobian, drift).
+    ///
+    /// Allocation-free. If `out` was sized for another model, the terms are NaN.
     pub fn terms(&self, data: &Data, out: &mut PlaneTerms) {
-        let _ = (data, out);
-        unimplemented!()
+        let n = &self.normal;
+        out.phi = n.dot(&data.tool_position) - self.offset;
+        out.drift = n.x * data.tool_drift[0] + n.y * data.tool_drift[1] + n.z * data.tool_drift[2];
+        if out.jacobian.len() != data.tool_jacobian.ncols() {
+            out.jacobian.fill(f64::NAN);
+            out.phi = f64::NAN;
+            out.drift = f64::NAN;
+            return;
+        }
+        for (j, col) in data.tool_jacobian.column_iter().enumerate() {
+            out.jacobian[j] = n.x * col[0] + n.y * col[1] + n.z * col[2];
+        }
     }
 }
 
@@ -145,8 +157,84 @@ impl Partition {
         upper: &[f64],
         min_abs_j2: f64,
     ) -> Result<(), ConstraintError> {
-        let _ = (model, plane, lower, upper, min_abs_j2);
-        unimplemented!()
+        let n = model.nv();
+        if lower.len() != n || upper.len() != n {
+            return Err(ConstraintError::BadWorkspace(format!(
+                "bounds have {} and {} entries, the model has {n} joints",
+                lower.len(),
+                upper.len()
+            )));
+        }
+        for k in 0..n {
+            if !(lower[k].is_finite() && upper[k].is_finite() && lower[k] <= upper[k]) {
+                return Err(ConstraintError::BadWorkspace(format!(
+                    "joint '{}': [{}, {}] is not a finite interval",
+                    model.joint_names()[k],
+                    lower[k],
+                    upper[k]
+                )));
+            }
+        }
+        let i2 = self.q2[0];
+        let mut data = Data::new(model);
+        let mut q = vec![0.0; n];
+        let mut worst = (f64::INFINITY, q.clone());
+        let mut seen_pos = false;
+        let mut seen_neg = false;
+        let mut sign_change_at: Option<Vec<f64>> = None;
+        let mut eval = |q: &[f64], data: &mut Data| {
+            crate::compute_tool_jacobian(model, data, q);
+            let c = data.tool_jacobian.column(i2);
+            let j2 = plane.normal.x * c[0] + plane.normal.y * c[1] + plane.normal.z * c[2];
+            if j2.abs() < worst.0 || j2.is_nan() {
+                worst = (if j2.is_nan() { 0.0 } else { j2.abs() }, q.to_vec());
+            }
+            if j2 > 0.0 {
+                seen_pos = true;
+            } else if j2 < 0.0 {
+                seen_neg = true;
+            }
+            if seen_pos && seen_neg && sign_change_at.is_none() {
+                sign_change_at = Some(q.to_vec());
+            }
+        };
+        // Regular grid including every corner: k points per joint, k^n ≤ ~4096.
+        let k = ((4096f64).powf(1.0 / n.max(1) as f64).floor() as usize).clamp(2, 9);
+        let total = k.checked_pow(n as u32).unwrap_or(usize::MAX).min(1 << 20);
+        for idx in 0..total {
+            let mut r = idx;
+            for j in 0..n {
+                let t = (r % k) as f64 / (k - 1) as f64;
+                r /= k;
+                q[j] = lower[j] + t * (upper[j] - lower[j]);
+            }
+            eval(&q, &mut data);
+        }
+        // Deterministic pseudo-random samples (xorshift64*).
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..2048 {
+            for j in 0..n {
+                state ^= state >> 12;
+                state ^= state << 25;
+                state ^= state >> 27;
+                let u = (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+                q[j] = lower[j] + u * (upper[j] - lower[j]);
+            }
+            eval(&q, &mut data);
+        }
+        if worst.0 < min_abs_j2 {
+            return Err(ConstraintError::SingularPartition {
+                joint: self.q2_name.clone(),
+                abs_j2: worst.0,
+                min_abs_j2,
+                q: worst.1,
+            });
+        }
+        if let Some(q) = sign_change_at {
+            // J2 is continuous and the box connected: a sign change means a zero inside.
+            return Err(ConstraintError::SingularPartition { joint: self.q2_name.clone(), abs_j2: 0.0, min_abs_j2, q });
+        }
+        Ok(())
     }
 }
 
@@ -169,6 +257,8 @@ pub struct Reduced {
     pub c_star_qd1: DVector<f64>,
     /// g* = Hᵀ g (n−m).
     pub g_star: DVector<f64>,
+    /// q1' = v on the q1 rows (n−m).
+    pub qd1: DVector<f64>,
     /// J2 = ∂Φ/∂q2 (m = 1).
     pub j2: f64,
     /// M⁻¹ Jᵀ (n).
@@ -177,7 +267,6 @@ pub struct Reduced {
     pub j_minv_jt: f64,
     pub(crate) m: usize,
     pub(crate) chol: DMatrix<f64>,
-    pub(crate) tmp_n: DVector<f64>,
     pub(crate) tmp_nk: DMatrix<f64>,
 }
 
@@ -195,12 +284,12 @@ impl Reduced {
             c_lambda_qd1: DVector::zeros(n),
             c_star_qd1: DVector::zeros(k),
             g_star: DVector::zeros(k),
+            qd1: DVector::zeros(k),
             j2: 0.0,
             minv_jt: DVector::zeros(n),
             j_minv_jt: 0.0,
             m,
             chol: DMatrix::zeros(n, n),
-            tmp_n: DVector::zeros(n),
             tmp_nk: DMatrix::zeros(n, k),
         }
     }
@@ -217,6 +306,156 @@ pub fn compute_reduced(
     v: &[f64],
     out: &mut Reduced,
 ) {
-    let _ = (model, data, plane_terms, partition, v, out);
-    unimplemented!()
+    let n = model.nv();
+    let k = n.saturating_sub(1);
+    if out.m != 1
+        || out.h.nrows() != n
+        || data.mass_matrix.nrows() != n
+        || plane_terms.jacobian.len() != n
+        || partition.q1.len() != k
+        || v.len() != n
+    {
+        poison(out);
+        return;
+    }
+    let i2 = partition.q2[0];
+    let jac = &plane_terms.jacobian;
+    let j2 = jac[i2];
+    out.j2 = j2;
+    // H = [I; −J2⁻¹ J1] (rows in model order), q1' = v on the q1 rows.
+    out.h.fill(0.0);
+    for (c, &i1) in partition.q1.iter().enumerate() {
+        out.h[(i1, c)] = 1.0;
+        out.h[(i2, c)] = -jac[i1] / j2;
+        out.qd1[c] = v[i1];
+    }
+    // H⁺ = H (HᵀH)⁻¹ with HᵀH = I + u uᵀ (u = the q2 row of H): Sherman–Morrison,
+    // (HᵀH)⁻¹ = I − u uᵀ / (1 + uᵀu).
+    let mut uu = 0.0;
+    for c in 0..k {
+        uu += out.h[(i2, c)] * out.h[(i2, c)];
+    }
+    let s = 1.0 / (1.0 + uu);
+    for r in 0..n {
+        // (H u)_r
+        let mut hu = 0.0;
+        for c in 0..k {
+            hu += out.h[(r, c)] * out.h[(i2, c)];
+        }
+        for c in 0..k {
+            out.h_pinv[(r, c)] = out.h[(r, c)] - hu * out.h[(i2, c)] * s;
+        }
+    }
+    // M H (n×k), M* = Hᵀ M H.
+    let m = &data.mass_matrix;
+    for c in 0..k {
+        for r in 0..n {
+            let mut acc = 0.0;
+            for t in 0..n {
+                acc += m[(r, t)] * out.h[(t, c)];
+            }
+            out.tmp_nk[(r, c)] = acc;
+        }
+    }
+    for a in 0..k {
+        for b in 0..k {
+            let mut acc = 0.0;
+            for t in 0..n {
+                acc += out.h[(t, a)] * out.tmp_nk[(t, b)];
+            }
+            out.m_star[(a, b)] = acc;
+        }
+    }
+    // M⁻¹ Jᵀ by Cholesky (in the scratch), J M⁻¹ Jᵀ, Z = (J M⁻¹ Jᵀ)⁻¹ (M⁻¹ Jᵀ)ᵀ.
+    out.chol.copy_from(m);
+    let pd = cholesky_in_place(&mut out.chol);
+    for r in 0..n {
+        out.minv_jt[r] = jac[r];
+    }
+    if pd {
+        cholesky_solve(&out.chol, &mut out.minv_jt);
+    } else {
+        out.minv_jt.fill(f64::NAN);
+    }
+    out.j_minv_jt = jac.dot(&out.minv_jt);
+    for r in 0..n {
+        out.z[(0, r)] = out.minv_jt[r] / out.j_minv_jt;
+    }
+    // H' q1' = [0; −J2⁻¹ J'(q,q')q'] (from d/dt (J q') = 0 on the manifold), then
+    // Cλ q1' = M H' q1' + C(q,q') q' with C q' = bias − g.
+    out.hdot_qd1.fill(0.0);
+    let hd2 = -plane_terms.drift / j2;
+    out.hdot_qd1[i2] = hd2;
+    for r in 0..n {
+        out.c_lambda_qd1[r] = m[(r, i2)] * hd2 + data.bias[r] - data.gravity_torque[r];
+    }
+    // C* q1' = Hᵀ Cλ q1', g* = Hᵀ g.
+    for c in 0..k {
+        let mut cs = 0.0;
+        let mut gs = 0.0;
+        for t in 0..n {
+            cs += out.h[(t, c)] * out.c_lambda_qd1[t];
+            gs += out.h[(t, c)] * data.gravity_torque[t];
+        }
+        out.c_star_qd1[c] = cs;
+        out.g_star[c] = gs;
+    }
+}
+
+fn poison(out: &mut Reduced) {
+    out.h.fill(f64::NAN);
+    out.h_pinv.fill(f64::NAN);
+    out.z.fill(f64::NAN);
+    out.m_star.fill(f64::NAN);
+    out.hdot_qd1.fill(f64::NAN);
+    out.c_lambda_qd1.fill(f64::NAN);
+    out.c_star_qd1.fill(f64::NAN);
+    out.g_star.fill(f64::NAN);
+    out.qd1.fill(f64::NAN);
+    out.minv_jt.fill(f64::NAN);
+    out.j2 = f64::NAN;
+    out.j_minv_jt = f64::NAN;
+}
+
+/// In-place Cholesky A = L Lᵀ (lower triangle holds L). False if A is not positive definite.
+fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in (j + 1)..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    true
+}
+
+/// Solve L Lᵀ x = b in place (L from [`cholesky_in_place`]).
+fn cholesky_solve(l: &DMatrix<f64>, b: &mut DVector<f64>) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
 }

@@ -107,10 +107,6 @@ pub(crate) struct Inertia {
 }
 
 impl Inertia {
-    pub(crate) fn zero() -> Inertia {
-        Inertia { mass: 0.0, com: Vector3::zeros(), i_com: Matrix3::zeros() }
-    }
-
     /// Sum of two rigid bodies expressed in the same frame (parallel-axis theorem).
     pub(crate) fn merged(&self, o: &Inertia) -> Inertia {
         let m = self.mass + o.mass;
@@ -226,6 +222,17 @@ impl Model {
     /// Kind (revolute / prismatic) of each actuated joint.
     pub fn joint_kind(&self, i: usize) -> Option<JointKind> {
         self.bodies.get(i).map(|b| b.kind)
+    }
+
+    /// Mass and centre of mass (in the body frame) of each moving body i = 1..n, in model
+    /// order (fixed-joint children merged in). The body frame is the child frame of joint i−1.
+    pub fn body_mass_properties(&self) -> Vec<(f64, Vector3<f64>)> {
+        self.bodies.iter().map(|b| (b.inertia.mass, b.inertia.com)).collect()
+    }
+
+    /// Rotational inertia about the COM (body-frame axes) of each moving body, model order.
+    pub fn body_rotational_inertias(&self) -> Vec<Matrix3<f64>> {
+        self.bodies.iter().map(|b| b.inertia.i_com).collect()
     }
 
     /// Name of the tool link.

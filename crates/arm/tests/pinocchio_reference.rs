@@ -6,10 +6,9 @@ use serde_json::Value;
 const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dyn");
 const TOL: f64 = 1e-12;
 
-fn load() -> Option<(Model, Value)> {
-    let urdf = format!("{REF_DIR}/arm4.urdf");
+fn load(urdf: &str) -> Option<(Model, Value)> {
     let json = std::fs::read_to_string(format!("{REF_DIR}/pinocchio_reference.json")).ok()?;
-    let model = Model::from_urdf_file(&urdf, "tool0").expect("arm4.urdf loads");
+    let model = Model::from_urdf_file(urdf, "tool0").expect("URDF loads");
     Some((model, serde_json::from_str(&json).expect("valid JSON")))
 }
 
@@ -24,8 +23,19 @@ fn check(name: &str, id: u64, got: f64, want: f64, worst: &mut f64) {
 }
 
 #[test]
-fn matches_pinocchio_reference() {
-    let Some((model, r)) = load() else {
+fn reference_arm4_matches_pinocchio() {
+    check_urdf(&format!("{REF_DIR}/arm4.urdf"));
+}
+
+/// config/arm4dof.urdf copies arm4.urdf's kinematics and inertia (plus a massless sensor
+/// frame between wrist and tool0), so the same oracle applies.
+#[test]
+fn shipped_arm4dof_matches_pinocchio() {
+    check_urdf(concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf"));
+}
+
+fn check_urdf(urdf: &str) {
+    let Some((model, r)) = load(urdf) else {
         eprintln!("reference data not found under {REF_DIR}; skipping");
         return;
     };
