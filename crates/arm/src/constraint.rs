@@ -296,8 +296,16 @@ impl Reduced {
 }
 
 /// Reduced quantities (ALGORITHM.md §3, eq. 15–16) from `data` after
-/// [`crate::compute_all_terms`] at (q, v) and `plane_terms` from [`Plane::terms`].
-/// Allocation-free.
+/// [`crate::compute_all_terms`] at (q, v) and `plane_terms` from [`Plane::terms`] on that data.
+///
+/// `v` must be the velocity given to `compute_all_terms`; q1' = v on the q1 rows. The
+/// velocity terms are evaluated at that `v`: `C(q,v)v = bias − g` and
+/// `H'q1' = [0; −J2⁻¹ J'(q,v)v]` (from d/dt(J q') = 0 on the manifold), so Cλ q1' is exact
+/// when J v = 0 (v tangent to the plane), as it is along a constrained motion.
+///
+/// M⁻¹Jᵀ is obtained by an in-place Cholesky factorisation of M (scratch in `out`).
+/// Allocation-free and never panics: mismatched sizes (or m ≠ 1) give NaN outputs, a
+/// singular J2 gives non-finite H, and a non-positive-definite M gives NaN in Z.
 pub fn compute_reduced(
     model: &Model,
     data: &Data,
