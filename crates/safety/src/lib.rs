@@ -1,0 +1,1 @@
+//! Safety supervisor (placeholder; see crate description).
