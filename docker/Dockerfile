@@ -4,8 +4,8 @@
 #   docker compose -f docker/compose.yaml up                                 (does the same build)
 #
 # Stage 1 builds the workspace's one binary with the official Rust image; stage 2 is
-# debian:bookworm-slim with that binary, the config baked in at /etc/hybrid-smc (mount a
-# directory over it to override), and an unprivileged user. Nothing else: the binary
+# debian:bookworm-slim with that binary, the config baked in at /opt/hybrid-smc/config
+# (the working directory is /opt/hybrid-smc; mount a directory over config/ to override), and an unprivileged user. Nothing else: the binary
 # needs only glibc and libgcc_s, both in the slim image.
 #
 # Not built on the project's CI machines (they cannot pull images); there the same
@@ -30,11 +30,13 @@ RUN groupadd --system --gid 10001 hybrid \
  && useradd --system --uid 10001 --gid hybrid --home-dir /var/lib/hybrid-smc --create-home \
       --shell /usr/sbin/nologin hybrid
 COPY --from=builder /hybrid-smc /usr/local/bin/hybrid-smc
-COPY config/ /etc/hybrid-smc/
-ENV HYBRID_SMC_CONFIG_DIR=/etc/hybrid-smc \
+COPY config/ /opt/hybrid-smc/config/
+ENV HOME=/var/lib/hybrid-smc \
     ROS_DOMAIN_ID=0 \
     RUST_LOG=info
 USER hybrid
-WORKDIR /var/lib/hybrid-smc
+# the working directory holds config/ like the repository root, so the nodes' default
+# relative paths (config/arm4dof.urdf, config/scenarios/...) resolve unchanged
+WORKDIR /opt/hybrid-smc
 ENTRYPOINT ["/usr/local/bin/hybrid-smc"]
 CMD ["--help"]

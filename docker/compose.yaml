@@ -9,7 +9,7 @@
 #
 # Environment: ROS_DOMAIN_ID (default 0), HSMC_SCENARIO (a file name in
 # config/scenarios/ without .yaml, default paper), HSMC_CONFIG_DIR (the directory
-# mounted at /etc/hybrid-smc, default ../config), RUST_LOG, HSMC_TAG (image tag).
+# mounted at /opt/hybrid-smc/config, default ../config), RUST_LOG, HSMC_TAG (image tag).
 # Offline (no registry): docker/build-offline.sh, then add -f docker/compose.offline.yaml.
 # Needs docker compose v2, or docker-compose >= 1.28 (profiles).
 
@@ -24,8 +24,8 @@ x-node: &node
     RUST_LOG: ${RUST_LOG:-info}
     HSMC_SCENARIO: ${HSMC_SCENARIO:-paper}
   volumes:
-    # the image carries the config at /etc/hybrid-smc; this mount overrides it
-    - ${HSMC_CONFIG_DIR:-../config}:/etc/hybrid-smc:ro
+    # the image carries the config at /opt/hybrid-smc/config; this mount overrides it
+    - ${HSMC_CONFIG_DIR:-../config}:/opt/hybrid-smc/config:ro
   networks: [dds]
   stop_signal: SIGTERM
   stop_grace_period: 5s
@@ -39,9 +39,9 @@ services:
       - sim
       - --ros-args
       - --params-file
-      - /etc/hybrid-smc/sim.yaml
+      - /opt/hybrid-smc/config/sim.yaml
       - --params-file
-      - /etc/hybrid-smc/scenarios/${HSMC_SCENARIO:-paper}.yaml
+      - /opt/hybrid-smc/config/scenarios/${HSMC_SCENARIO:-paper}.yaml
 
   controller:
     <<: *node
@@ -51,9 +51,9 @@ services:
       - controller
       - --ros-args
       - --params-file
-      - /etc/hybrid-smc/controller.yaml
+      - /opt/hybrid-smc/config/controller.yaml
       - --params-file
-      - /etc/hybrid-smc/scenarios/${HSMC_SCENARIO:-paper}.yaml
+      - /opt/hybrid-smc/config/scenarios/${HSMC_SCENARIO:-paper}.yaml
 
   # Prints convergence (from /hybrid_smc/state, /wrench, /joint_states), exits 0 when
   # converged. HSMC_DEMO_FORCE=N: then publish a new force setpoint and wait for it too.

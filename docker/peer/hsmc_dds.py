@@ -136,7 +136,7 @@ class Empty(IdlStruct, typename="std_msgs::msg::dds_::Empty_"):
 class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::ControllerState_"):
     """``hybrid_smc_msgs/msg/ControllerState`` (msg/msg/ControllerState.msg)."""
     header: Header = field(default_factory=Header)
-    phase: uint8 = 0  # see PHASE_NAMES
+    phase: uint8 = 0  # see PHASE_NAMES / phase_name
     phase_name: str = ""
     s1: sequence[float64] = field(default_factory=list)
     s2: float64 = 0.0
@@ -158,4 +158,7 @@ class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::Controlle
     steps: uint64 = 0
 
 
-PHASE_NAMES = {0: "waiting", 1: "running", 2: "fault"}
+# ControllerState.phase (msg/msg/ControllerState.msg). Peers go by phase_name so
+# that a renumbering does not silently change their meaning.
+PHASE_NAMES = {0: "waiting", 1: "reaching", 2: "sliding", 3: "stale"}
+RUNNING_PHASES = ("reaching", "sliding")

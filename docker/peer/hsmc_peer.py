@@ -92,6 +92,11 @@ def wrench_force(w):
     return math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)
 
 
+def running(st):
+    """The controller is closing the loop (not waiting for data, not in a safe state)."""
+    return st.phase_name in m.RUNNING_PHASES
+
+
 def s1_max(st):
     return max((abs(x) for x in st.s1), default=math.nan)
 
@@ -105,7 +110,7 @@ def diag_summary(d):
 
 
 class Convergence:
-    """Converged = phase running, max|s1_i| < s1_tol and |λ − λd| < max(rel·λd, abs_n)
+    """Converged = phase reaching/sliding, max|s1_i| < s1_tol and |λ − λd| < max(rel·λd, abs_n)
     (issue 3's settle criteria), continuously for `hold` seconds (wall clock)."""
 
     def __init__(self, s1_tol=1e-2, rel=0.05, abs_n=0.5, hold=1.0, target=None):
@@ -119,7 +124,7 @@ class Convergence:
         ld = st.lambda_d if self.target is None else self.target
         if self.target is not None and abs(st.lambda_d - self.target) > 1e-6 * max(1.0, abs(self.target)):
             return False  # the controller has not taken the new setpoint (yet)
-        return (st.phase == 1 and s1_max(st) < self.s1_tol
+        return (running(st) and s1_max(st) < self.s1_tol
                 and abs(st.lambda_ - ld) < self.force_tol(ld))
 
     def update(self, st, now=None):

@@ -3,8 +3,8 @@
 (tests/docker/compose.fake.yaml; `run.sh --fake`): same topics and types, trivial
 dynamics. `sim` publishes /joint_states and /wrench (|F| follows the first torque
 command); `controller` drives λ to λd with a first-order lag, publishes
-/effort_controller/commands and /hybrid_smc/state, goes to phase fault when
-/joint_states is older than 0.1 s and back to running when it is fresh again."""
+/effort_controller/commands and /hybrid_smc/state, goes to phase stale when
+/joint_states is older than 0.1 s and back to reaching/sliding when it is fresh again."""
 import sys
 import time
 
@@ -44,7 +44,7 @@ else:
         fresh = js.age() < 0.1
         if fresh:
             lam += 0.05 * (ld - lam)
-        phase = 1 if fresh else (2 if js.t is not None else 0)
+        phase = (2 if abs(ld - lam) < 0.1 else 1) if fresh else (3 if js.t is not None else 0)
         cmdw.write(m.Float64MultiArray(data=[lam if fresh else 0.0, 0.0, 0.0, 0.0]))
         s1 = [0.5 * (ld - lam) / max(ld, 1.0)] * 3 if fresh else [0.0] * 3
         steps += 1

@@ -103,17 +103,26 @@ t_converge=$(( $(date +%s) - t1 ))
 running sim && running controller || fail "a node container exited"
 
 # --- 2. stop sim: safe reaction ---------------------------------------------------------
-log "2. docker stop sim"
+log "2. docker stop sim (peer watching)"
 t2=$(date +%s)
-TO=30 dc stop -t 5 sim >/dev/null 2>&1 || fail "stop sim"
-PEER_TIMEOUT=20 peer safe; rc=$?
-r_safe=$PEER_RESULT
+safe_out=$LOGDIR/peer-safe.log
+rm -f "$safe_out.rc"
+( TO=80 dc --profile peer run --rm -T --no-deps -v "$ROOT/tests/docker:/tests:ro" peer \
+    python3 /tests/stack_check.py safe --timeout 30 > "$safe_out" 2>&1; echo $? > "$safe_out.rc" ) &
+safe_pid=$!
+for _ in $(seq 1 120); do grep -q '^READY' "$safe_out" 2>/dev/null && break; [ -e "$safe_out.rc" ] && break; sleep 0.5; done
+grep -q '^READY' "$safe_out" 2>/dev/null || { sed 's/^/   | /' "$safe_out"; fail "peer not ready before the stop"; }
+TO=30 dc stop -t 5 sim >>"$LOGDIR/compose-cmd.log" 2>&1 || fail "stop sim"
+wait $safe_pid
+rc=$(cat "$safe_out.rc" 2>/dev/null || echo 1)
+sed 's/^/   | /' "$safe_out"
+r_safe=$(sed -n 's/^RESULT //p' "$safe_out" | tail -1)
 running controller || fail "the controller container died when the sim stopped"
 case $rc in
   0) safe_verdict="safe state shown";;
   3) safe_verdict="NO SAFE STATE VISIBLE (controller alive and publishing)"
      [ "${HSMC_TEST_REQUIRE_SAFE:-1}" = 1 ] && fail "controller shows no safe state after the sim stopped";;
-  *) fail "controller silent after the sim stopped";;
+  *) fail "safe-reaction check failed (rc $rc)";;
 esac
 t_safe=$(( $(date +%s) - t2 ))
 

@@ -7,7 +7,7 @@ one phase per call, driven by tests/docker/run.sh, one JSON line of findings at 
                        (std_msgs::msg::dds_::Float64_, reliable) and check that the
                        controller takes it, converges, and the simulated wrench |F| follows
   safe                 (sim stopped) the controller keeps publishing and shows a safe
-                       state: phase != running on /hybrid_smc/state, or a /diagnostics
+                       state: phase not reaching/sliding (stale, ...) on /hybrid_smc/state, or a /diagnostics
                        status at ERROR/STALE level
   recover --force N    (sim started again) running and converged again at N, |F| ≈ N
 exit 0 pass, 1 fail, 3 (safe only) controller alive but no safe state visible."""
@@ -17,7 +17,7 @@ import math
 import sys
 import time
 
-from hsmc_peer import Convergence, Peer, diag_summary, s1_max, wrench_force
+from hsmc_peer import Convergence, Peer, diag_summary, running, s1_max, wrench_force
 import hsmc_dds as m
 
 FINDINGS = {}
@@ -117,8 +117,12 @@ def phase_converge(p, a):
 
 
 def phase_safe(p, a):
-    t0 = time.monotonic()
-    seen = {"phases": set(), "diag_levels": set(), "diag_msgs": set(), "tau_max": 0.0, "tau_finite": True}
+    """Started while the stack runs: prints READY once it sees the loop running with fresh
+    wrench samples; run.sh then stops the sim container. Measures the reaction from the
+    last /wrench sample that arrived to the first state that is not reaching/sliding."""
+    seen = {"phases": set(), "diag_levels": set(), "diag_msgs": set(), "tau_max_after_stop": 0.0,
+            "tau_finite": True}
+    stopped = [False]
 
     def on_state(st):
         seen["phases"].add(f"{st.phase}/{st.phase_name}")
@@ -134,27 +138,31 @@ def phase_safe(p, a):
         for x in c.data:
             if not math.isfinite(x):
                 seen["tau_finite"] = False
-            else:
-                seen["tau_max"] = max(seen["tau_max"], abs(x))
+            elif stopped[0]:
+                seen["tau_max_after_stop"] = max(seen["tau_max_after_stop"], abs(x))
 
-    def safe():
-        p.poll(on_diag=on_diag, on_state=on_state, on_cmd=on_cmd)
-        st = p.state.sample
-        if st is not None and p.state.age() < 1.0 and st.phase != 1:
-            return f"state phase {st.phase}/{st.phase_name}"
-        d = p.diag.sample
-        lvl, msg = diag_summary(d)
-        if d is not None and p.diag.age() < 3.0 and lvl is not None and lvl >= 2:
-            return f"diagnostics level {lvl}: {msg[:200]}"
-        return None
-
-    # sample what the controller says for the whole window (so that a late state is seen)
+    if not wait_for(p, lambda: p.state.sample is not None and running(p.state.sample)
+                    and p.wrench.age() < 0.2, a.timeout, "ready"):
+        done(1, error="stack not running before the stop", last=fmt_state(p.state.sample))
+    seen["phases"].clear()
+    print("READY", flush=True)
+    t0 = time.monotonic()
     how = None
     while time.monotonic() - t0 < a.timeout and how is None:
-        how = safe()
-        time.sleep(0.02)
-    t_safe = time.monotonic() - t0
-    # observe a little longer: the controller keeps publishing while safe?
+        p.poll(on_diag=on_diag, on_state=on_state, on_cmd=on_cmd)
+        if p.wrench.age() > 0.05:  # several sim periods without a sample
+            stopped[0] = True
+        st = p.state.sample
+        if stopped[0] and st is not None and p.state.age() < 1.0 and not running(st):
+            how = f"state phase {st.phase}/{st.phase_name}"
+        d = p.diag.sample
+        lvl, msg = diag_summary(d)
+        if stopped[0] and how is None and d is not None and p.diag.age() < 3.0 and lvl is not None and lvl >= 2:
+            how = f"diagnostics level {lvl}: {msg[:200]}"
+        time.sleep(0.005)
+    # reaction measured from the last wrench sample that arrived
+    reaction = None if how is None or p.wrench.t is None else time.monotonic() - p.wrench.t
+    # observe a little longer: does the controller keep publishing while safe?
     c0 = p.state.count
     end = time.monotonic() + 2.0
     while time.monotonic() < end:
@@ -162,11 +170,12 @@ def phase_safe(p, a):
         time.sleep(0.02)
     alive = p.state.count > c0 or p.diag.age() < 3.0
     out = {k: sorted(v) if isinstance(v, set) else v for k, v in seen.items()}
-    out.update(controller_publishing=alive, last=fmt_state(p.state.sample),
-               wrench_age_s=None if p.wrench.t is None else round(p.wrench.age(), 2))
+    out.update(controller_publishing=alive, last=fmt_state(p.state.sample), sim_stopped=stopped[0])
     if how:
-        say(f"safe reaction after {t_safe:.2f} s (from the peer's start): {how}")
-        done(0, safe=how, safe_after_s=round(t_safe, 2), **out)
+        say(f"safe reaction {reaction:.3f} s after the last /wrench sample: {how}")
+        done(0, safe=how, reaction_s=round(reaction, 3), **out)
+    if not stopped[0]:
+        done(1, safe=None, error="wrench kept arriving: the sim did not stop", **out)
     if alive:
         say("controller still publishing but shows no safe state")
         done(3, safe=None, **out)
@@ -179,13 +188,13 @@ def phase_recover(p, a):
 
     def ok():
         st = p.state.sample
-        if a.rearm_topic and not rearmed[0] and st is not None and st.phase == 2 and p.wrench.age() < 0.5:
-            # fresh data again but still in fault: re-arm explicitly (never a silent resume)
+        if a.rearm_topic and not rearmed[0] and st is not None and not running(st) and p.wrench.age() < 0.5:
+            # fresh data again but still in a safe state: re-arm explicitly (never a silent resume)
             w = p.writer(a.rearm_topic, m.Empty)
             if w.get_publication_matched_status().current_count > 0:
                 w.write(m.Empty())
                 rearmed[0] = True
-                say(f"fresh data, phase fault: published {a.rearm_topic}")
+                say(f"fresh data, phase {st.phase_name}: published {a.rearm_topic}")
         return converged_with_wrench(p, conv, a.force, a.wrench_tol)
 
     conv = Convergence(hold=a.hold, target=a.force)
