@@ -21,8 +21,7 @@ x-node: &node
   init: true
   environment:
     ROS_DOMAIN_ID: ${ROS_DOMAIN_ID:-0}
-    RUST_LOG: ${RUST_LOG:-info}
-    HSMC_SCENARIO: ${HSMC_SCENARIO:-paper}
+    RUST_LOG: ${RUST_LOG:-info,rustdds=error,ros2_client=warn}
   volumes:
     # the image carries the config at /opt/hybrid-smc/config; this mount overrides it
     - ${HSMC_CONFIG_DIR:-../config}:/opt/hybrid-smc/config:ro
@@ -35,25 +34,17 @@ services:
   sim:
     <<: *node
     hostname: sim
-    command:
-      - sim
-      - --ros-args
-      - --params-file
-      - /opt/hybrid-smc/config/sim.yaml
-      - --params-file
-      - /opt/hybrid-smc/config/scenarios/${HSMC_SCENARIO:-paper}.yaml
+    # a string command is split like a shell would (after ${...} substitution)
+    command: >-
+      sim --ros-args --params-file ${HSMC_SIM_PARAMS:-config/sim.yaml} ${HSMC_SIM_ARGS:-}
 
   controller:
     <<: *node
     hostname: controller
     depends_on: [sim]
-    command:
-      - controller
-      - --ros-args
-      - --params-file
-      - /opt/hybrid-smc/config/controller.yaml
-      - --params-file
-      - /opt/hybrid-smc/config/scenarios/${HSMC_SCENARIO:-paper}.yaml
+    command: >-
+      controller --ros-args --params-file ${HSMC_CONTROLLER_PARAMS:-config/controller.yaml}
+      ${HSMC_CONTROLLER_ARGS:-}
 
   # Prints convergence (from /hybrid_smc/state, /wrench, /joint_states), exits 0 when
   # converged. HSMC_DEMO_FORCE=N: then publish a new force setpoint and wait for it too.

@@ -20,7 +20,8 @@ def line(p, t0):
         return (f"[{time.monotonic() - t0:6.1f} s] waiting for /hybrid_smc/state "
                 f"(joint_states {p.joints.count}, wrench {p.wrench.count} samples so far)")
     f = f"{wrench_force(w):7.3f}" if w is not None else "    n/a"
-    return (f"[{time.monotonic() - t0:6.1f} s] {st.phase_name or PHASE_NAMES.get(st.phase, "?"):8s}"
+    phase = st.phase_name or PHASE_NAMES.get(st.phase, "?")
+    return (f"[{time.monotonic() - t0:6.1f} s] {phase:8s}"
             f" lambda {st.lambda_:7.3f} N  lambda_d {st.lambda_d:7.3f} N  |F| {f} N"
             f"  max|s1| {s1_max(st):.2e}  tool ({st.tool_position.x:+.4f}, {st.tool_position.y:+.4f})"
             f" -> ({st.position_setpoint.x:+.4f}, {st.position_setpoint.y:+.4f})")
