@@ -1,0 +1,136 @@
+//! Model evaluation on the reference arm (shared/reference/dyn/arm4.urdf, falling back to
+//! config/arm4dof.urdf — same kinematics and inertia): `compute_all_terms` (tool pose,
+//! Jacobian, drift, M, bias, g — the per-step call), `rnea`, `crba`, the plane terms and
+//! the reduced quantities. With `--features bench-dynibo` also dynibo 0.5.3's equivalents
+//! on the same URDF, in the same run.
+//!
+//! cargo bench -p arm --bench model [--features bench-dynibo]
+use std::hint::black_box;
+
+use arm::*;
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Vector3;
+
+fn urdf_path() -> String {
+    let r = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dyn/arm4.urdf");
+    if std::path::Path::new(r).exists() {
+        r.to_string()
+    } else {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf").to_string()
+    }
+}
+
+const Q: [f64; 4] = [0.3, -0.5, 0.9, 0.4];
+const V: [f64; 4] = [0.4, -0.3, 0.8, 1.0];
+const A: [f64; 4] = [1.0, -2.0, 0.5, 0.1];
+
+fn bench_arm(c: &mut Criterion) {
+    let path = urdf_path();
+    let model = Model::from_urdf_file(&path, "tool0").unwrap();
+    let mut d = Data::new(&model);
+    let mut g = c.benchmark_group("arm");
+    g.bench_function("compute_all_terms", |b| {
+        b.iter(|| {
+            compute_all_terms(&model, &mut d, black_box(&Q), black_box(&V));
+            black_box(d.bias[0] + d.tool_drift[0] + d.mass_matrix[(3, 3)]);
+        })
+    });
+    g.bench_function("rnea", |b| b.iter(|| black_box(rnea(&model, &mut d, black_box(&Q), black_box(&V), black_box(&A))[0])));
+    g.bench_function("crba", |b| b.iter(|| black_box(crba(&model, &mut d, black_box(&Q))[(0, 0)])));
+    g.bench_function("nonlinear_effects", |b| {
+        b.iter(|| black_box(nonlinear_effects(&model, &mut d, black_box(&Q), black_box(&V))[0]))
+    });
+    g.bench_function("compute_tool_jacobian", |b| {
+        b.iter(|| {
+            compute_tool_jacobian(&model, &mut d, black_box(&Q));
+            black_box(d.tool_jacobian[(0, 0)]);
+        })
+    });
+    let plane = Plane::new(Vector3::z(), 0.05).unwrap();
+    let part = Partition::new(&model, "shoulder").unwrap();
+    let mut t = PlaneTerms::new(&model);
+    let mut r = Reduced::new(&model, 1);
+    g.bench_function("all_terms+plane+reduced", |b| {
+        b.iter(|| {
+            compute_all_terms(&model, &mut d, black_box(&Q), black_box(&V));
+            plane.terms(&d, &mut t);
+            compute_reduced(&model, &d, &t, &part, &V, &mut r);
+            black_box(r.c_lambda_qd1[0] + r.z[(0, 0)]);
+        })
+    });
+    g.finish();
+}
+
+#[cfg(feature = "bench-dynibo")]
+fn bench_dynibo(c: &mut Criterion) {
+    let path = urdf_path();
+    let mut robot = dynibo::Robot::from_urdf(&path).unwrap();
+    let tool = robot.link_id("tool0").unwrap();
+    let n = robot.generalized_count();
+    assert_eq!(n, 4);
+    // Same numbers as ours (dynibo hard-codes g = 9.80665 m/s²).
+    let model = Model::from_urdf_file(&path, "tool0").unwrap().with_gravity(Vector3::new(0.0, 0.0, -9.80665));
+    let mut d = Data::new(&model);
+    compute_all_terms(&model, &mut d, &Q, &V);
+    let mut m = vec![0.0; n * n];
+    let mut tau = vec![0.0; n];
+    let mut grav = vec![0.0; n];
+    let mut jac = vec![0.0; 6 * n];
+    let mut jdot = vec![0.0; 6 * n];
+    let zero = [0.0; 4];
+    robot.mass_matrix(&Q, &mut m).unwrap();
+    robot.inverse_dynamics(&Q, &V, &zero, &[], &mut tau).unwrap();
+    robot.jacobian(&Q, tool, &mut jac).unwrap();
+    for i in 0..n {
+        for j in 0..n {
+            assert!((m[i + n * j] - d.mass_matrix[(i, j)]).abs() < 1e-12, "dynibo M differs");
+        }
+        assert!((tau[i] - d.bias[i]).abs() < 1e-12, "dynibo nle differs: {} vs {}", tau[i], d.bias[i]);
+        // dynibo columns: angular then linear.
+        for k in 0..3 {
+            assert!((jac[6 * i + 3 + k] - d.tool_jacobian[(k, i)]).abs() < 1e-12, "dynibo J differs");
+        }
+    }
+    let mut g = c.benchmark_group("dynibo");
+    g.bench_function("all_terms (M + nle + g + J + Jdot·v)", |b| {
+        b.iter(|| {
+            robot.mass_matrix(black_box(&Q), &mut m).unwrap();
+            robot.inverse_dynamics(black_box(&Q), black_box(&V), &zero, &[], &mut tau).unwrap();
+            robot.gravity(black_box(&Q), &[], &mut grav).unwrap();
+            robot.jacobian(black_box(&Q), tool, &mut jac).unwrap();
+            robot.jacobian_derivative(black_box(&Q), black_box(&V), tool, &mut jdot).unwrap();
+            let mut drift = [0.0; 6];
+            for j in 0..n {
+                for k in 0..6 {
+                    drift[k] += jdot[6 * j + k] * V[j];
+                }
+            }
+            black_box((m[0], tau[0], grav[1], jac[3], drift));
+        })
+    });
+    g.bench_function("rnea", |b| {
+        b.iter(|| {
+            robot.inverse_dynamics(black_box(&Q), black_box(&V), black_box(&A), &[], &mut tau).unwrap();
+            black_box(tau[0]);
+        })
+    });
+    g.bench_function("crba", |b| {
+        b.iter(|| {
+            robot.mass_matrix(black_box(&Q), &mut m).unwrap();
+            black_box(m[0]);
+        })
+    });
+    g.bench_function("jacobian", |b| {
+        b.iter(|| {
+            robot.jacobian(black_box(&Q), tool, &mut jac).unwrap();
+            black_box(jac[0]);
+        })
+    });
+    g.finish();
+}
+
+#[cfg(not(feature = "bench-dynibo"))]
+fn bench_dynibo(_: &mut Criterion) {}
+
+criterion_group!(benches, bench_arm, bench_dynibo);
+criterion_main!(benches);
