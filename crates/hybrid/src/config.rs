@@ -20,8 +20,11 @@ pub enum Mode {
 }
 
 /// The position-loop law acting on s1 = e1' + c·e1.
+///
+/// YAML/JSON: a name (`second_order`, `second_order_observer`, `first_order`,
+/// `super_twisting`) or a one-key map `{first_order: {boundary_layer: 0.01}}`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", try_from = "LawRepr")]
 pub enum Law {
     /// Algorithm 1 (§2, eq. 3) applied directly to each component of s1, v1 = τ1'
     /// integrated (τ1 = ∫v1 continuous). ALGORITHM.md §5: converges in finite time with
@@ -41,6 +44,47 @@ pub enum Law {
     /// Super-twisting: τ1 = τ1(0) − k1·|s1|^½·sign(s1) + u, u' = −k2·sign(s1).
     /// Uses `super_twisting`.
     SuperTwisting,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum LawRepr {
+    Name(String),
+    Map(std::collections::BTreeMap<String, LawParams>),
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct LawParams {
+    #[serde(default)]
+    boundary_layer: f64,
+}
+
+impl TryFrom<LawRepr> for Law {
+    type Error = String;
+    fn try_from(r: LawRepr) -> Result<Law, String> {
+        let (name, p) = match r {
+            LawRepr::Name(n) => (n, LawParams::default()),
+            LawRepr::Map(m) => {
+                let mut it = m.into_iter();
+                match (it.next(), it.next()) {
+                    (Some((n, p)), None) => (n, p),
+                    _ => return Err("law: expected one key".into()),
+                }
+            }
+        };
+        Ok(match name.replace('-', "_").as_str() {
+            "second_order" => Law::SecondOrder,
+            "second_order_observer" | "observer" => Law::SecondOrderObserver,
+            "first_order" => Law::FirstOrder { boundary_layer: p.boundary_layer },
+            "super_twisting" => Law::SuperTwisting,
+            other => {
+                return Err(format!(
+                    "law `{other}`: allowed second_order, second_order_observer, first_order, super_twisting"
+                ))
+            }
+        })
+    }
 }
 
 impl Law {
