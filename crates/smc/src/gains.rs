@@ -725,6 +725,19 @@ pub fn check_observer(
             true,
         ));
     }
+    for i in 0..n {
+        // eq. (13) once e slides: z'' = P(P+B11)⁻¹F + [I − P(P+B11)⁻¹]w; diagonal
+        // approximation of the reaching condition of s_z: Γ·B11ii/(p+B11ii) > p·F̄/(p+B11ii)
+        r.push(Condition::new(
+            Some(i),
+            Advisory,
+            "Γ_i·min B11ii > p_i·F̄_i (eq.13, diag. approx.)",
+            "eq. (13)",
+            params[i].gamma * b11.diag_min(i),
+            p[i] * f_bar[i],
+            true,
+        ));
+    }
     r.notes.push(
         "under sampling the observer loop has a dead zone ≈ (Γ·T/2 + p·α·WM·T)/c_z (ALGORITHM.md §5): accuracy O(T)".into(),
     );
