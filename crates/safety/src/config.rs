@@ -67,13 +67,24 @@ impl Default for WatchdogConfig {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HoldConfig {
-    /// Position gain per joint (N·m/rad); empty = 2·(URDF effort limit) per joint.
+    /// Position gain per joint (N·m/rad); empty = min(ω²·M_ii, 2·effort_i), with
+    /// M_ii the diagonal of the nominal mass matrix at the middle of the joint ranges
+    /// and ω = `bandwidth_rad_s`.
     pub kp: Vec<f64>,
-    /// Damping gain per joint (N·m·s/rad); empty = kp/10 (s) per joint.
+    /// Damping gain per joint (N·m·s/rad); empty = 2·sqrt(kp_i·M_ii) (critical damping
+    /// of the decoupled joint).
     pub kd: Vec<f64>,
+    /// ω of the derived gains (rad/s). Keep ω·T ≪ 1 (discrete stability of the damping).
+    pub bandwidth_rad_s: f64,
+}
+
+impl Default for HoldConfig {
+    fn default() -> Self {
+        HoldConfig { kp: Vec::new(), kd: Vec::new(), bandwidth_rad_s: 30.0 }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -248,6 +259,7 @@ impl SafetyConfig {
         range("watchdog.max_age_periods", self.watchdog.max_age_periods, 1.0, 10000.0)?;
         per_joint("hold.kp", &self.hold.kp, n_joints, 0.0, 1e6)?;
         per_joint("hold.kd", &self.hold.kd, n_joints, 0.0, 1e5)?;
+        range("hold.bandwidth_rad_s", self.hold.bandwidth_rad_s, 0.1, 0.2 / self.period_s)?;
         per_joint("limits.tau_max", &self.limits.tau_max, n_joints, 1e-6, 1e5)?;
         per_joint("limits.tau_rate_max", &self.limits.tau_rate_max, n_joints, 1e-6, 1e9)?;
         range("limits.position_margin", self.limits.position_margin, 0.0, 1.0)?;

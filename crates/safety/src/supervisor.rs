@@ -314,6 +314,19 @@ impl Supervisor {
             cmd: Command { tau: [0.0; MAX_JOINTS], n, publish: false, source: Source::None },
         };
         let m = cfg.limits.position_margin;
+        // diagonal of the nominal mass matrix at the middle of the ranges (for the gains)
+        let mut q_mid = vec![0.0; n];
+        for (i, l) in lim.iter().enumerate().take(n) {
+            if l.lower.is_finite() && l.upper.is_finite() {
+                q_mid[i] = 0.5 * (l.lower + l.upper);
+            }
+        }
+        let mut scratch = Data::new(model);
+        let mdiag: Vec<f64> = {
+            let mm = arm::crba(model, &mut scratch, &q_mid);
+            (0..n).map(|i| if i < mm.nrows() && mm[(i, i)].is_finite() && mm[(i, i)] > 0.0 { mm[(i, i)] } else { 1.0 }).collect()
+        };
+        let w = cfg.hold.bandwidth_rad_s;
         for i in 0..n {
             let l = lim.get(i).copied().unwrap_or(arm::JointLimits {
                 lower: f64::NEG_INFINITY,
@@ -324,8 +337,8 @@ impl Supervisor {
             let effort = if l.effort.is_finite() && l.effort > 0.0 { l.effort } else { 1000.0 };
             s.tau_max[i] = cfg.limits.tau_max.get(i).copied().unwrap_or(effort);
             s.rate_step[i] = cfg.limits.tau_rate_max.get(i).copied().unwrap_or(1e4) * cfg.period_s;
-            s.kp[i] = cfg.hold.kp.get(i).copied().unwrap_or(2.0 * effort);
-            s.kd[i] = cfg.hold.kd.get(i).copied().unwrap_or(s.kp[i] / 10.0);
+            s.kp[i] = cfg.hold.kp.get(i).copied().unwrap_or((w * w * mdiag[i]).min(2.0 * effort));
+            s.kd[i] = cfg.hold.kd.get(i).copied().unwrap_or(2.0 * (s.kp[i] * mdiag[i]).sqrt());
             if l.lower.is_finite() && l.upper.is_finite() && l.upper > l.lower {
                 s.q_lo[i] = l.lower + m;
                 s.q_hi[i] = l.upper - m;
@@ -371,6 +384,10 @@ impl Supervisor {
     /// Effective torque step limit per period, tau_rate_max·T (N·m).
     pub fn rate_step(&self) -> &[f64] {
         &self.rate_step[..self.n]
+    }
+    /// Effective Hold gains (Kp N·m/rad, Kd N·m·s/rad) per joint.
+    pub fn hold_gains(&self) -> (&[f64], &[f64]) {
+        (&self.kp[..self.n], &self.kd[..self.n])
     }
     pub fn last_command(&self) -> &Command {
         &self.cmd

@@ -66,7 +66,8 @@ fn watchdog_trips_after_max_age_holds_and_needs_rearm() {
     r.q[1] += 0.01;
     let (d, cmd) = r.run(20, Some([0.0; 4]));
     assert_eq!(d.state, State::Faulted(Fault::JointStatesStale));
-    let kp = 2.0 * 120.0; // default kp = 2·effort
+    let kp = r.sup.hold_gains().0[1];
+    assert!(kp > 0.0);
     assert!((cmd.tau()[1] - (g[1] - kp * 0.01)).abs() < 1e-6, "PD acts on fresh data: {:?}", cmd.tau());
     // re-arm with fresh data → Running, restart
     r.sup.request_rearm();
@@ -193,8 +194,11 @@ fn velocity_limit_safe_stop() {
     r.v[3] = -3.01; // wrist velocity 3.0
     let (d, cmd) = r.step(Some([0.0; 4]));
     assert_eq!(d.state, State::Faulted(Fault::VelocityLimit { joint: 3 }));
-    // hold damps: τ3 = g3 − kd·v3 (kd = 2·15/10 = 3), within limits and rate
-    assert!(cmd.tau()[3] > 0.0 && cmd.tau()[3] <= 15.0);
+    // hold damps: τ3 = g3 − kd·v3 (q = q_hold), within limits
+    let kd = r.sup.hold_gains().1[3];
+    let g = gravity(&Q0);
+    let want = (g[3] + kd * 3.01).min(15.0);
+    assert!((cmd.tau()[3] - want).abs() < 1e-9, "{} vs {}", cmd.tau()[3], want);
     let mut c = cfg();
     c.limits.check_joint_limits = false;
     let mut r = Rig::new(&c);
