@@ -17,6 +17,9 @@ initial:
   # elbow-up posture, tool pitched 1.0 rad into the table; q ≈ [0, -0.53, 1.65, -0.13]
   tool: {x: 0.55, y: 0.0, pitch: 1.0}
   seed: [0.0, -0.5, 1.6, -0.1]
+  # Without a preload a plant lighter than the model (0.8×) lifts off at t = 0 under the
+  # nominal gravity-holding torque; 10 N keeps contact for plant masses 0.8×..1.3×.
+  preload_n: 10.0
 duration_s: 3.0
 controller:
   joint_names: [base_yaw, shoulder, elbow, wrist_pitch]
@@ -29,23 +32,31 @@ controller:
   period_s: 0.001
   # s1 = e1' + c e1 for q1 = [base_yaw, elbow, wrist_pitch]
   c: [8.0, 8.0, 8.0]
-  # per-component amplitudes: the light distal joint needs a much smaller WM
-  wm: [20.0, 20.0, 2.0]
+  # Per-component amplitudes (N·m/s): the light distal joint needs a much smaller WM
+  # (its M*⁻¹ entry is ~2 orders larger). Base yaw needs WM·d above the reference jerk
+  # plus c·(reference acceleration) during the 0.3 s ramp; WM = 20 there limit-cycled.
+  # Sum α·WM + K2 bounds the steady-state total variation of τ (≈150 N·m/s per s).
+  wm: [60.0, 30.0, 5.0]
   alpha: [1.5, 1.5, 1.5]
   beta: [0.5, 0.5, 0.5]
   noise_guard: [0.0, 0.0, 0.0]
-  k2: 40.0                  # N·m/s on the shoulder: |λ'| ≈ K2/|J2| ≈ 80 N/s
+  k2: 30.0                  # N·m/s on the shoulder: |λ'| ≈ K2/|J2| ≈ 57 N/s
   tau_max: [80.0, 120.0, 60.0, 15.0]          # URDF effort limits
-  tau_rate_max: [2000.0, 2000.0, 2000.0, 500.0]
-  start: gravity_hold
+  # actuator slew limits; the 2-SMC law never approaches them (|τ'| ≤ α·WM ≤ 90 N·m/s);
+  # they are high so that the first-order baseline is not silently smoothed by them
+  tau_rate_max: [10000.0, 10000.0, 10000.0, 10000.0]
+  start: measured_effort    # from the holding torque (see initial.preload_n)
   first_order_gain: [5.0, 5.0, 0.5]
   super_twisting: {k1: [3.0, 3.0, 0.3], k2: [20.0, 20.0, 2.0]}
-  observer: {p: [0.0, 0.0, 0.0], gamma: [1.0, 1.0, 1.0], cz: [10.0, 10.0, 10.0]}
+  # observer variant (law: second_order_observer): P = diag(1, 1, 0) makes the heavy
+  # channels' (P + B11)·diag(WM) dominant; measured slower and ~10x less accurate than
+  # the direct law at T = 1 ms (ALGORITHM.md §5), hence not the default.
+  observer: {p: [1.0, 1.0, 0.0], gamma: [5.0, 5.0, 0.5], cz: [10.0, 10.0, 10.0]}
 setpoint:
   lambda_d: 10.0
-  ramp_time: 0.2
+  ramp_time: 0.3             # quintic ramp of q1d and λd (λd from the measured λ)
   target:
-    tool: {x: 0.50, y: 0.10, pitch: 1.0}
+    tool: {x: 0.53, y: 0.03, pitch: 1.0}
 sim:
   dt: 0.0001
   integrator: {type: rk4}

@@ -204,17 +204,37 @@ fn run_inner(a: &Args) -> Result<bool> {
         ];
         nrm.x * w[0] + nrm.y * w[1] + nrm.z * w[2]
     };
+    // optional holding phase (one period) with the nominal gravity + preload torque
+    let mut effort = vec![0.0; n];
+    {
+        let mut data = arm::Data::new(&model);
+        arm::compute_gravity(&model, &mut data, &q0);
+        effort.copy_from_slice(data.gravity_torque.as_slice());
+        if sc.initial.preload_n > 0.0 {
+            arm::compute_tool_jacobian(&model, &mut data, &q0);
+            let j = &data.tool_jacobian;
+            for (c, e) in effort.iter_mut().enumerate() {
+                *e -= (nrm.x * j[(0, c)] + nrm.y * j[(1, c)] + nrm.z * j[(2, c)]) * sc.initial.preload_n;
+            }
+        }
+    }
+    let t_offset = if sc.initial.preload_n > 0.0 {
+        simu.advance(&effort, sub as f64 * sc.sim.dt).map_err(|e| anyhow!("holding phase: {e}"))?;
+        period
+    } else {
+        0.0
+    };
     simu.measure(&mut meas);
-    let m0 = Measurement { t: meas.t, q: &meas.q, v: &meas.v, lambda: lambda_of(&meas), effort: None };
+    let m0 = Measurement { t: meas.t, q: &meas.q, v: &meas.v, lambda: lambda_of(&meas), effort: Some(&effort) };
     ctrl.start(&m0).map_err(|e| anyhow!("controller start: {e}"))?;
     tau.copy_from_slice(&ctrl.diagnostics().tau[..n]);
     let mut rejections = 0u64;
     let mut next_report = 0.1;
     for k in 0..=steps {
-        let t = k as f64 * period;
+        let t = t_offset + k as f64 * period;
         simu.measure(&mut meas);
         let lam_meas = lambda_of(&meas);
-        let hm = Measurement { t: meas.t.max(t.min(meas.t)), q: &meas.q, v: &meas.v, lambda: lam_meas, effort: None };
+        let hm = Measurement { t: meas.t, q: &meas.q, v: &meas.v, lambda: lam_meas, effort: None };
         if ctrl.step(&hm, &sp, &mut tau).is_err() {
             rejections += 1; // hold the previous torque
         }

@@ -355,7 +355,7 @@ impl Controller {
 
     /// Bumpless start: integrators from the gravity-holding torque g(q0) of the nominal
     /// model (so λ(0) ≈ 0 when resting on the plane) or from the measured effort; the
-    /// reference holds q1(0) with λd = 0 until the first setpoint arrives. Allocation-free.
+    /// reference holds q1(0) with λd = max(λ(0), 0) until the first setpoint arrives. Allocation-free.
     pub fn start(&mut self, m: &Measurement) -> Result<(), StepError> {
         if let Err(e) = self.check_measurement(m) {
             self.diag.rejected += 1;
@@ -409,7 +409,7 @@ impl Controller {
             q1[k] = m.q[self.q1_idx[k]];
         }
         // keep the preallocated table; reset to a hold at q1(0)
-        self.plan.reset_hold(&q1, m.t);
+        self.plan.reset_hold(&q1, m.lambda.max(0.0), m.t);
         self.plan.eval(m.t, &mut self.reference);
         self.active_sp = None;
         self.rejected_sp = None;

@@ -81,15 +81,16 @@ impl Plan {
         }
     }
 
-    /// Reset to a hold at q1 with λd = 0, keeping the preallocated table (no allocation).
-    pub fn reset_hold(&mut self, q1: &[f64], t: f64) {
+    /// Reset to a hold at q1 with λd = `lambda` (the measured force at start, so that
+    /// the force reference is bumpless too), keeping the preallocated table.
+    pub fn reset_hold(&mut self, q1: &[f64], lambda: f64, t: f64) {
         self.kind = Kind::Ramp;
         self.t0 = t;
         self.ramp = 0.0;
         self.q1_from[..self.n1].copy_from_slice(&q1[..self.n1]);
         self.q1_to = self.q1_from;
-        self.lam_from = 0.0;
-        self.lam_to = 0.0;
+        self.lam_from = lambda;
+        self.lam_to = lambda;
     }
 
     /// Re-plan in place from the current reference `now` (at time t) to `sp`.

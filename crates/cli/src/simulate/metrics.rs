@@ -53,10 +53,16 @@ pub struct Summary {
     pub tau_total_variation_per_s: Option<f64>,
     /// Same, over the whole run.
     pub tau_total_variation_per_s_whole_run: f64,
+    /// The force band used for `converged`: max(0.05·λd, 0.5 N).
+    pub force_band_n: f64,
+    /// Time after which |λ − λd| ≤ force_band_n until the end.
+    pub force_band_settle_time_s: Option<f64>,
     pub first_contact_time_s: Option<f64>,
     pub lambda_min_after_contact_n: Option<f64>,
     pub lambda_max_n: f64,
     pub constraint_residual_max_m: f64,
+    /// s1 settled and λ inside the force band, both for at least min(0.5 s, 25 % of the run)
+    /// before the end, and every torque finite.
     pub converged: bool,
     pub controller_rejections: u64,
     pub wall_time_s: f64,
@@ -136,6 +142,15 @@ pub fn summarize(rows: &[Row], info: RunInfo) -> Summary {
             None
         }
     };
+    // convergence uses the force band max(5 % of λd, 0.5 N): the force ripple floor at
+    // T = 1 ms is ≈ ±0.4 N independent of λd (ALGORITHM.md §5), so 5 % of a 5 N target is
+    // below what any setting of K2 reaches; the 5 % settle time is still reported.
+    let band = (0.05 * lam_d).max(0.5);
+    let band_idx = settle_time(rows, |r| !((r.lambda - lam_d).abs() <= band));
+    let conv_from = match (s1_idx, band_idx) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        _ => None,
+    };
     let settled_from = match (s1_idx, f_idx) {
         (Some(a), Some(b)) => Some(a.max(b)),
         _ => None,
@@ -145,7 +160,7 @@ pub fn summarize(rows: &[Row], info: RunInfo) -> Summary {
     let lam_max = rows.iter().map(|r| r.lambda).fold(f64::NEG_INFINITY, f64::max);
     let res_max = rows.iter().map(|r| r.residual.abs()).fold(0.0, f64::max);
     let t_end = rows.last().map(|r| r.t).unwrap_or(0.0);
-    let converged = match settled_from {
+    let converged = match conv_from {
         Some(i) => {
             let t_s = rows[i].t;
             let window = (0.25 * info.duration_s).min(0.5);
@@ -171,6 +186,8 @@ pub fn summarize(rows: &[Row], info: RunInfo) -> Summary {
         tau_step_max_abs: step_max,
         tau_total_variation_per_s: settled_from.and_then(tv),
         tau_total_variation_per_s_whole_run: tv(0).unwrap_or(0.0),
+        force_band_n: band,
+        force_band_settle_time_s: t_of(band_idx),
         first_contact_time_s: first_contact.map(|i| rows[i].t),
         lambda_min_after_contact_n: lam_min,
         lambda_max_n: lam_max,

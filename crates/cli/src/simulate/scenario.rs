@@ -55,6 +55,12 @@ pub struct Initial {
     /// IK seed (joint values) for `tool`.
     #[serde(default)]
     pub seed: Option<Vec<f64>>,
+    /// Before the controller takes over, the arm is held (one control period) by the
+    /// torque g(q0) − Jᵀ(q0)·preload_n of the nominal model, i.e. pressing the plane with
+    /// `preload_n` newtons; with `controller.start: measured_effort` the controller starts
+    /// from that effort (bumpless). 0 = start from rest with no holding phase.
+    #[serde(default)]
+    pub preload_n: f64,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
