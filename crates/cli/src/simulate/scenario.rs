@@ -12,6 +12,7 @@ use hybrid::{ControllerConfig, Setpoint, Target, MAX_DOF, MAX_POLY};
 pub struct Scenario {
     /// Free text: what this scenario is and why the numbers.
     #[serde(default)]
+    #[allow(dead_code)]
     pub description: String,
     pub urdf: PathBuf,
     #[serde(default = "default_tool")]
