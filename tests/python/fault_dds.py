@@ -1,0 +1,328 @@
+"""Shared pieces of the safety/fault test peers (hostile_peer.py, fault_*.py): ROS 2
+message types as Cyclone DDS IDL structs (wire names as rclcpp uses them: topic
+``rt/<name>``, type ``<pkg>::msg::dds_::<Type>_``, ``@final``, plain CDR), QoS as the
+nodes use them (crates/node/src/qos.rs), and small helpers.
+
+Every process that imports this opens a DDS participant: run it under netns-run.
+"""
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl.annotations import final
+from cyclonedds.idl.types import float64, int32, sequence, uint8, uint32, uint64
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+JOINTS = ["base_yaw", "shoulder", "elbow", "wrist_pitch"]
+# URDF effort limits of config/arm4dof.urdf (the controller's default limits.tau_max)
+TAU_MAX = [80.0, 120.0, 60.0, 15.0]
+
+
+@final
+@dataclass
+class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: int32 = 0
+    nanosec: uint32 = 0
+
+
+@final
+@dataclass
+class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time = field(default_factory=Time)
+    frame_id: str = ""
+
+
+@final
+@dataclass
+class Float64(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
+    data: float64 = 0.0
+
+
+@final
+@dataclass
+class Empty(IdlStruct, typename="std_msgs::msg::dds_::Empty_"):
+    structure_needs_at_least_one_member: uint8 = 0
+
+
+@final
+@dataclass
+class MultiArrayDimension(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayDimension_"):
+    label: str = ""
+    size: uint32 = 0
+    stride: uint32 = 0
+
+
+@final
+@dataclass
+class MultiArrayLayout(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayLayout_"):
+    dim: sequence[MultiArrayDimension] = field(default_factory=list)
+    data_offset: uint32 = 0
+
+
+@final
+@dataclass
+class Float64MultiArray(IdlStruct, typename="std_msgs::msg::dds_::Float64MultiArray_"):
+    layout: MultiArrayLayout = field(default_factory=MultiArrayLayout)
+    data: sequence[float64] = field(default_factory=list)
+
+
+@final
+@dataclass
+class JointState(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
+    header: Header = field(default_factory=Header)
+    name: sequence[str] = field(default_factory=list)
+    position: sequence[float64] = field(default_factory=list)
+    velocity: sequence[float64] = field(default_factory=list)
+    effort: sequence[float64] = field(default_factory=list)
+
+
+@final
+@dataclass
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+
+
+@final
+@dataclass
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+
+
+@final
+@dataclass
+class PointStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PointStamped_"):
+    header: Header = field(default_factory=Header)
+    point: Point = field(default_factory=Point)
+
+
+@final
+@dataclass
+class Wrench(IdlStruct, typename="geometry_msgs::msg::dds_::Wrench_"):
+    force: Vector3 = field(default_factory=Vector3)
+    torque: Vector3 = field(default_factory=Vector3)
+
+
+@final
+@dataclass
+class WrenchStamped(IdlStruct, typename="geometry_msgs::msg::dds_::WrenchStamped_"):
+    header: Header = field(default_factory=Header)
+    wrench: Wrench = field(default_factory=Wrench)
+
+
+@final
+@dataclass
+class KeyValue(IdlStruct, typename="diagnostic_msgs::msg::dds_::KeyValue_"):
+    key: str = ""
+    value: str = ""
+
+
+@final
+@dataclass
+class DiagnosticStatus(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticStatus_"):
+    level: uint8 = 0
+    name: str = ""
+    message: str = ""
+    hardware_id: str = ""
+    values: sequence[KeyValue] = field(default_factory=list)
+
+
+@final
+@dataclass
+class DiagnosticArray(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticArray_"):
+    header: Header = field(default_factory=Header)
+    status: sequence[DiagnosticStatus] = field(default_factory=list)
+
+
+@final
+@dataclass
+class HybridSetpoint(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::HybridSetpoint_"):
+    header: Header = field(default_factory=Header)
+    position: Point = field(default_factory=Point)
+    force: float64 = 0.0
+    ramp_time: float64 = 0.0
+
+
+@final
+@dataclass
+class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::ControllerState_"):
+    header: Header = field(default_factory=Header)
+    phase: uint8 = 0
+    phase_name: str = ""
+    s1: sequence[float64] = field(default_factory=list)
+    s2: float64 = 0.0
+    lambda_: float64 = 0.0
+    lambda_d: float64 = 0.0
+    tau: sequence[float64] = field(default_factory=list)
+    tau_dot: sequence[float64] = field(default_factory=list)
+    q: sequence[float64] = field(default_factory=list)
+    q1d: sequence[float64] = field(default_factory=list)
+    tool_position: Point = field(default_factory=Point)
+    position_setpoint: Point = field(default_factory=Point)
+    gain_condition_names: sequence[str] = field(default_factory=list)
+    gain_conditions_ok: sequence[bool] = field(default_factory=list)
+    period_error: float64 = 0.0
+    compute_time: float64 = 0.0
+    measurement_age: float64 = 0.0
+    overruns: uint64 = 0
+    rejected_inputs: uint64 = 0
+    steps: uint64 = 0
+
+
+def qos_reliable(depth=10):
+    return Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.Durability.Volatile,
+               Policy.History.KeepLast(depth))
+
+
+def qos_best_effort(depth=1):
+    return Qos(Policy.Reliability.BestEffort, Policy.Durability.Volatile, Policy.History.KeepLast(depth))
+
+
+def stamp(t):
+    """Header stamp from seconds (negative/NaN → 0, as the nodes do)."""
+    if not math.isfinite(t) or t <= 0:
+        return Time(0, 0)
+    s = math.floor(t)
+    return Time(int(min(s, 2**31 - 1)), int(round((t - s) * 1e9)) % 1_000_000_000)
+
+
+class Peer:
+    """One participant with helpers for writers and collecting readers."""
+
+    def __init__(self):
+        self.dp = DomainParticipant(0)
+        self._topics = {}
+
+    def topic(self, name, typ):
+        key = (name, typ)
+        if key not in self._topics:
+            self._topics[key] = Topic(self.dp, "rt/" + name.lstrip("/"), typ)
+        return self._topics[key]
+
+    def writer(self, name, typ, qos=None):
+        return DataWriter(self.dp, self.topic(name, typ), qos=qos or qos_reliable())
+
+    def reader(self, name, typ, qos=None):
+        return DataReader(self.dp, self.topic(name, typ), qos=qos or qos_reliable(100))
+
+
+class Collector(threading.Thread):
+    """Takes every sample of a reader in the background; `on_sample(sample, t)`."""
+
+    def __init__(self, reader, on_sample):
+        super().__init__(daemon=True)
+        self.reader, self.on_sample, self.stop = reader, on_sample, threading.Event()
+
+    def run(self):
+        while not self.stop.is_set():
+            got = False
+            for s in self.reader.take(N=256):
+                got = True
+                if type(s).__name__ == "InvalidSample":  # disposal/no-writer notices
+                    continue
+                self.on_sample(s, time.monotonic())
+            if not got:
+                time.sleep(0.0005)
+
+
+class TorqueMonitor:
+    """Asserts every torque on /effort_controller/commands is finite and |τ_i| ≤ τ_max_i."""
+
+    def __init__(self, peer, tau_max=TAU_MAX, tol=1e-9):
+        self.tau_max, self.tol = tau_max, tol
+        self.count = 0
+        self.bad = []
+        self.last = None
+        self.last_t = None
+        self.max_abs = [0.0] * len(tau_max)
+        self.times = []
+        self.lock = threading.Lock()
+        self.col = Collector(peer.reader("effort_controller/commands", Float64MultiArray, qos_reliable(1000)), self._on)
+        self.col.start()
+
+    def _on(self, s, t):
+        d = list(s.data)
+        with self.lock:
+            self.count += 1
+            self.last, self.last_t = d, t
+            self.times.append(t)
+            if len(d) != len(self.tau_max):
+                self.bad.append(("length", d))
+                return
+            for i, x in enumerate(d):
+                if not math.isfinite(x) or abs(x) > self.tau_max[i] + self.tol:
+                    self.bad.append(("value", d))
+                    break
+                self.max_abs[i] = max(self.max_abs[i], abs(x))
+
+    def count_since(self, t0):
+        with self.lock:
+            return sum(1 for t in self.times if t >= t0)
+
+    def close(self):
+        self.col.stop.set()
+
+
+class DiagMonitor:
+    """Keeps the newest /diagnostics key/values and /hybrid_smc/state phases."""
+
+    def __init__(self, peer):
+        self.values = {}
+        self.level = None
+        self.message = ""
+        self.n = 0
+        self.states = []  # (t, phase_name, sample)
+        self.lock = threading.Lock()
+        self.c1 = Collector(peer.reader("diagnostics", DiagnosticArray), self._diag)
+        self.c2 = Collector(peer.reader("hybrid_smc/state", ControllerState), self._state)
+        self.c1.start()
+        self.c2.start()
+
+    def _diag(self, s, t):
+        with self.lock:
+            for st in s.status:
+                if "hybrid_smc_controller" in st.name or st.hardware_id == "hybrid_smc":
+                    self.values = {kv.key: kv.value for kv in st.values}
+                    self.level, self.message = st.level, st.message
+                    self.n += 1
+
+    def _state(self, s, t):
+        with self.lock:
+            self.states.append((t, s.phase_name, s))
+            if len(self.states) > 20000:
+                del self.states[:10000]
+
+    def counter(self, key):
+        with self.lock:
+            try:
+                return int(self.values.get(key, "-1"))
+            except ValueError:
+                return -1
+
+    def latest_state(self):
+        with self.lock:
+            return self.states[-1] if self.states else None
+
+    def wait_diag(self, timeout, after=None):
+        """Waits for a /diagnostics sample newer than the count `after`."""
+        end = time.monotonic() + timeout
+        start = self.n if after is None else after
+        while time.monotonic() < end:
+            if self.n > start:
+                return True
+            time.sleep(0.02)
+        return False
+
+    def close(self):
+        self.c1.stop.set()
+        self.c2.stop.set()
