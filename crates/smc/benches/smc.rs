@@ -8,13 +8,19 @@ use std::hint::black_box;
 fn bench_law(c: &mut Criterion, name: &str, cfg: LawConfig) {
     let mut law = MultiLaw::new(&[cfg; 3]).unwrap();
     let mut out = [0.0; 3];
-    let mut k = 0u64;
+    // precomputed inputs (a converging, oscillating signal) so that only the step is timed
+    let table: Vec<[f64; 3]> = (0..4096)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            let e = (-t).exp();
+            [e * (7.0 * t).sin() * 1e-2, e * (9.1 * t).cos() * 1e-2, e * (4.9 * t).sin() * 1e-3]
+        })
+        .collect();
+    let mut k = 0usize;
     c.bench_function(name, |b| {
         b.iter(|| {
-            k = k.wrapping_add(1);
-            let t = k as f64 * 1e-3;
-            let s = [t.sin() * 1e-2, (1.3 * t).cos() * 1e-2, (0.7 * t).sin() * 1e-3];
-            let r = law.step(black_box(&s), black_box(1e-3), &mut out);
+            k = (k + 1) & 4095;
+            let r = law.step(black_box(&table[k]), black_box(1e-3), &mut out);
             black_box((out, r))
         })
     });
@@ -22,6 +28,14 @@ fn bench_law(c: &mut Criterion, name: &str, cfg: LawConfig) {
 
 fn benches(c: &mut Criterion) {
     let alg = SuboptimalParams::new(20.0, 2.0, 0.5);
+    let mut one = smc::Suboptimal::new(alg).unwrap();
+    let mut k = 0usize;
+    c.bench_function("step1/suboptimal-direct", |b| {
+        b.iter(|| {
+            k = (k + 1) & 1023;
+            black_box(one.step(black_box((k as f64 * 0.37).fract() - 0.5)))
+        })
+    });
     bench_law(c, "step3/second-order", LawConfig::SecondOrder(alg));
     bench_law(
         c,

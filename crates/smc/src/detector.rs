@@ -53,8 +53,9 @@ impl DetectorConfig {
 pub struct Extremum {
     /// The signal value at the extremum (the extreme sample).
     pub value: f64,
-    /// How many samples before the current one the extremum was: with the exact rule this
-    /// is 1 (sample k−1), or more after a plateau-free guard delay.
+    /// How many samples before the current one the extreme sample was: with the exact rule
+    /// and no plateau this is 1 (sample k−1); with a guard it is larger by the detection
+    /// delay (the samples needed to retreat by more than the guard).
     pub samples_ago: u32,
     /// +1 for a maximum, −1 for a minimum.
     pub kind: i8,

@@ -541,9 +541,9 @@ impl B11Bounds {
             });
         }
         let mut s = *self;
-        for i in 0..self.n {
-            s.diag_min[i] += p[i];
-            s.diag_max[i] += p[i];
+        for (i, pi) in p.iter().enumerate() {
+            s.diag_min[i] += pi;
+            s.diag_max[i] += pi;
         }
         Ok(s)
     }

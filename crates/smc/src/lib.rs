@@ -33,6 +33,28 @@
 //! * `dt` is the sampling period T in seconds, given at every step (the laws hold no clock).
 //!   A non-finite or non-positive `dt` skips integration and sets [`StepFlags::bad_period`].
 
+//!
+//! # Example
+//!
+//! ```
+//! use smc::gains::{check_algorithm1, Alg1Bounds};
+//! use smc::{LawConfig, MultiLaw, SuboptimalParams};
+//!
+//! // Algorithm 1 with WM = 5, α = 2, β = 1/2, checked against |h| < 1, 0.5 < d < 2:
+//! // 3αd1 − d2 = 1, so WM must exceed max(H/d1, 4H/1) = 4.
+//! let p = SuboptimalParams::new(5.0, 2.0, 0.5);
+//! let report = check_algorithm1(&p, &Alg1Bounds { h: 1.0, d1: 0.5, d2: 2.0 });
+//! assert!(report.certified());
+//! println!("{report}");
+//!
+//! // three channels, selected at configuration time, stepped per sample
+//! let mut law = MultiLaw::new(&[LawConfig::SecondOrder(p); 3]).unwrap();
+//! let mut v = [0.0; 3];
+//! let flags = law.step(&[0.1, -0.2, f64::NAN], 1e-3, &mut v);
+//! assert_eq!(v, [-5.0, 5.0, 0.0]);
+//! assert_eq!(flags.non_finite_mask, 0b100);
+//! ```
+
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

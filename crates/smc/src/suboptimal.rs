@@ -241,11 +241,10 @@ mod tests {
         }
     }
 
-    /// Continuous-time-like check with a very fine sample: on the unperturbed double
-    /// integrator z1'' = w from rest at z1 = 1, the first commutation is at z1 = 1/2 and the
-    /// next extremum is at −(α−1)/(2α)·… : with h = 0, d = 1, after the switch the
-    /// deceleration αWM turns velocity v = sqrt(WM) into an overshoot v²/(2αWM) = 1/(2α),
-    /// so z1M' = 1/2 − 1/(2α). With α = 2: z1M' = 1/4.
+    /// Continuous-time-like check with a very fine sample (10 µs): on the unperturbed double
+    /// integrator z1'' = w (h = 0, d = 1) from rest at z1 = 1, phase 1 accelerates at WM = 1
+    /// over 1/2, reaching speed v = 1 at the commutation z1 = 1/2; phase 2 decelerates at
+    /// αWM = 2, stopping v²/(2αWM) = 1/4 further: z1M' = 1/2 − 1/4 = 1/4 (same side).
     #[test]
     fn first_contraction_matches_hand_computation() {
         let (wm, alpha) = (1.0, 2.0);
