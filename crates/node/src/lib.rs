@@ -1,15 +1,23 @@
-//! ROS 2 I/O layer (owned by the ROS work). Entry points called by the `hybrid-smc` binary.
-use std::process::ExitCode;
+//! ROS 2 I/O layer: message types, QoS, parameters, the fixed-rate loop, and the
+//! `controller`, `sim` and `demo` executables (entry points called by `hybrid-smc`).
+pub mod params;
+pub mod controller;
+pub mod dds;
+pub mod demo;
+pub mod msgs;
+pub mod qos;
+pub mod rt;
+pub mod sim_node;
+pub mod validate;
 
-pub fn controller_main(_args: Vec<String>) -> ExitCode {
-    eprintln!("hybrid-smc controller: not implemented yet");
-    ExitCode::from(2)
-}
-pub fn sim_main(_args: Vec<String>) -> ExitCode {
-    eprintln!("hybrid-smc sim: not implemented yet");
-    ExitCode::from(2)
-}
-pub fn demo_main(_args: Vec<String>) -> ExitCode {
-    eprintln!("hybrid-smc demo: not implemented yet");
-    ExitCode::from(2)
+pub use controller::controller_main;
+pub use demo::demo_main;
+pub use sim_node::sim_main;
+
+/// tracing to stderr, `RUST_LOG` or info.
+pub fn init_logging() {
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,rustdds=error,rustdds::discovery=off,rustdds::network=off,ros2_client=error,ros2_client::node=off".into()))
+        .with_writer(std::io::stderr)
+        .try_init();
 }

@@ -1,0 +1,129 @@
+//! DDS plumbing shared by the nodes: context (ROS_DOMAIN_ID), node, topics by resolved
+//! name, mailbox.
+use std::sync::{Condvar, Mutex};
+use std::time::Duration;
+
+use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
+
+use crate::params::RosArgs;
+
+/// `ROS_DOMAIN_ID` from the environment (0 when unset); Err on a bad value.
+pub fn domain_id() -> Result<u16, String> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Err(_) => Ok(0),
+        Ok(s) if s.trim().is_empty() => Ok(0),
+        Ok(s) => match s.trim().parse::<u16>() {
+            Ok(d) if d <= 232 => Ok(d),
+            _ => Err(format!("ROS_DOMAIN_ID='{s}' is not an integer in [0, 232]")),
+        },
+    }
+}
+
+/// Opens the DDS participant and the ROS node.
+pub fn open_node(args: &RosArgs, default_name: &str, opts: NodeOptions) -> Result<(Context, Node), String> {
+    let dom = domain_id()?;
+    let ctx = Context::with_options(ContextOptions::new().domain_id(dom)).map_err(|e| format!("DDS: {e:?}"))?;
+    let ns = args.namespace();
+    let name = args.node_name(default_name);
+    let nn = NodeName::new(&ns, name).map_err(|e| format!("node name '{ns}/{name}': {e:?}"))?;
+    let node = ctx.new_node(nn, opts).map_err(|e| format!("node: {e:?}"))?;
+    Ok((ctx, node))
+}
+
+/// Splits an absolute resolved topic name into a ros2-client `Name`.
+pub fn topic_name(full: &str) -> Result<Name, String> {
+    let (ns, base) = match full.rfind('/') {
+        Some(0) => ("/", &full[1..]),
+        Some(i) => (&full[..i], &full[i + 1..]),
+        None => ("/", full),
+    };
+    Name::new(ns, base).map_err(|e| format!("topic name '{full}': {e:?}"))
+}
+
+/// Creates a topic by its (already resolved) absolute name.
+pub fn topic(node: &Node, full: &str, pkg: &str, ty: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, String> {
+    node.create_topic(&topic_name(full)?, MessageTypeName::new(pkg, ty), qos)
+        .map_err(|e| format!("topic {full}: {e:?}"))
+}
+
+/// Single-slot mailbox for `Copy` samples: the writer overwrites, the reader copies the
+/// newest. The lock is held only for the copy (never across I/O); `wait_newer` lets a
+/// reader block for the next sample (lock-step mode).
+pub struct Mailbox<T: Copy> {
+    slot: Mutex<(u64, T)>,
+    cv: Condvar,
+}
+
+impl<T: Copy> Mailbox<T> {
+    pub fn new(v: T) -> Self {
+        Mailbox { slot: Mutex::new((0, v)), cv: Condvar::new() }
+    }
+    /// Stores a new sample and wakes a waiting reader.
+    pub fn put(&self, v: T) {
+        let mut g = self.slot.lock().unwrap_or_else(|e| e.into_inner());
+        g.0 += 1;
+        g.1 = v;
+        drop(g);
+        self.cv.notify_all();
+    }
+    /// `(sequence, value)`; sequence 0 = never written.
+    #[inline]
+    pub fn get(&self) -> (u64, T) {
+        *self.slot.lock().unwrap_or_else(|e| e.into_inner())
+    }
+    /// Waits until the sequence is above `seen` or the timeout passes.
+    pub fn wait_newer(&self, seen: u64, timeout: Duration) -> (u64, T) {
+        let g = self.slot.lock().unwrap_or_else(|e| e.into_inner());
+        let (g, _) = self
+            .cv
+            .wait_timeout_while(g, timeout, |s| s.0 <= seen)
+            .unwrap_or_else(|e| e.into_inner());
+        *g
+    }
+}
+
+/// Starts the ros2-client spinner on a small tokio runtime thread (needed for
+/// discovery/matching, parameter services and rosout). Returns the thread handle; it
+/// ends when `stop` is set.
+pub fn spawn_spinner(node: &mut Node, stop: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Result<std::thread::JoinHandle<()>, String> {
+    let spinner = node.spinner().map_err(|e| format!("spinner: {e:?}"))?;
+    let h = std::thread::Builder::new()
+        .name("ros-spinner".into())
+        .spawn(move || {
+            let rt = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
+                Ok(rt) => rt,
+                Err(e) => {
+                    tracing::error!("tokio runtime: {e}");
+                    return;
+                }
+            };
+            rt.block_on(async move {
+                let task = tokio::spawn(spinner.spin());
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    tokio::time::sleep(Duration::from_millis(50)).await;
+                }
+                task.abort();
+            });
+        })
+        .map_err(|e| e.to_string())?;
+    Ok(h)
+}
+
+/// Installs SIGINT/SIGTERM handlers that set the returned flag.
+pub fn stop_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
+    let f = FLAG.get_or_init(|| Arc::new(AtomicBool::new(false))).clone();
+    extern "C" fn on_signal(_: libc::c_int) {
+        if let Some(f) = FLAG.get() {
+            f.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+    }
+    // SAFETY: the handler only does an atomic store (async-signal-safe).
+    unsafe {
+        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
+    }
+    f
+}

@@ -1,0 +1,696 @@
+//! ROS 2 style configuration: one declarative parameter table per node, from which
+//! parsing (`--params-file`, `-p name:=value`), validation and documentation come —
+//! the approach of ros2_controllers' `generate_parameter_library`.
+//!
+//! A table is declared with [`param_table!`]: each row gives the Rust field, the ROS
+//! parameter name (dots for nesting: `limits.force_max` is `limits: {force_max: ..}` in
+//! YAML), its type, its default as a YAML literal, a validation rule, whether it may be
+//! changed at run time (`ros2 param set`), and a description. The macro generates the
+//! typed struct, the table (`&[Spec]`) and `from_values`.
+//!
+//! Resolution order (later wins, as in rcl): table defaults → each `--params-file` in
+//! order (keys `/**`, `/**/<node>`, `<node>`, `/<ns>/<node>`; each with
+//! `ros__parameters`) → each `-p name:=value`. Any unknown name, wrong type or value
+//! outside its rule is a [`ParamError`] naming the parameter, the allowed range and the
+//! source; the executables print it and exit with code 2 before opening DDS.
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A parameter value (the ROS 2 parameter types this project uses).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Bool(bool),
+    Int(i64),
+    Double(f64),
+    Str(String),
+    DoubleArray(Vec<f64>),
+    StrArray(Vec<String>),
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Int(i) => write!(f, "{i}"),
+            Value::Double(x) => write!(f, "{x:?}"),
+            Value::Str(s) => write!(f, "\"{s}\""),
+            Value::DoubleArray(v) => {
+                write!(f, "[")?;
+                for (i, x) in v.iter().enumerate() {
+                    if i > 0 {
+                        write!(f, ", ")?;
+                    }
+                    write!(f, "{x:?}")?;
+                }
+                write!(f, "]")
+            }
+            Value::StrArray(v) => write!(f, "{v:?}"),
+        }
+    }
+}
+
+/// Declared type of a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Bool,
+    Int,
+    Double,
+    Str,
+    DoubleArray,
+    StrArray,
+}
+
+impl Kind {
+    pub fn ros_name(self) -> &'static str {
+        match self {
+            Kind::Bool => "bool",
+            Kind::Int => "int",
+            Kind::Double => "double",
+            Kind::Str => "string",
+            Kind::DoubleArray => "double_array",
+            Kind::StrArray => "string_array",
+        }
+    }
+}
+
+/// Validation rule of a parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Check {
+    /// Anything of the right type.
+    Any,
+    /// Inclusive bounds; for arrays, every element (`element_bounds`).
+    Range(f64, f64),
+    /// Exclusive lower bound, inclusive upper (`gt`, `lt_eq`).
+    Above(f64, f64),
+    /// One of the listed strings.
+    OneOf(&'static [&'static str]),
+    /// Non-empty string.
+    NonEmpty,
+}
+
+impl fmt::Display for Check {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Check::Any => write!(f, "any"),
+            Check::Range(a, b) => write!(f, "[{a}, {b}]"),
+            Check::Above(a, b) => write!(f, "({a}, {b}]"),
+            Check::OneOf(v) => write!(f, "one of {}", v.join(" | ")),
+            Check::NonEmpty => write!(f, "non-empty"),
+        }
+    }
+}
+
+/// One row of a parameter table.
+#[derive(Debug, Clone, Copy)]
+pub struct Spec {
+    pub name: &'static str,
+    pub kind: Kind,
+    /// Default as a YAML literal (parsed and validated like user input).
+    pub default: &'static str,
+    pub check: Check,
+    /// May be changed at run time through the parameter services.
+    pub dynamic: bool,
+    pub doc: &'static str,
+}
+
+/// A configuration error: which parameter, what is wrong, where it came from.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("parameter '{param}': {reason}{}", source_suffix(.origin))]
+pub struct ParamError {
+    pub param: String,
+    pub reason: String,
+    pub origin: String,
+}
+
+fn source_suffix(s: &str) -> String {
+    if s.is_empty() {
+        String::new()
+    } else {
+        format!(" (from {s})")
+    }
+}
+
+impl ParamError {
+    pub fn new(param: &str, reason: impl Into<String>) -> Self {
+        ParamError { param: param.to_string(), reason: reason.into(), origin: String::new() }
+    }
+    fn from_src(mut self, src: &str) -> Self {
+        if self.origin.is_empty() {
+            self.origin = src.to_string();
+        }
+        self
+    }
+}
+
+/// Resolved values, one per table row.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Values(pub BTreeMap<String, Value>);
+
+impl Values {
+    pub fn get(&self, name: &str) -> Option<&Value> {
+        self.0.get(name)
+    }
+}
+
+/// Conversion from a resolved [`Value`] into a typed struct field.
+pub trait FromValue: Sized {
+    fn from_value(name: &str, v: Option<&Value>) -> Result<Self, ParamError>;
+}
+
+macro_rules! from_value {
+    ($t:ty, $pat:ident, $conv:expr) => {
+        impl FromValue for $t {
+            fn from_value(name: &str, v: Option<&Value>) -> Result<Self, ParamError> {
+                match v {
+                    Some(Value::$pat(x)) => Ok($conv(x)),
+                    other => Err(ParamError::new(name, format!("internal: unexpected {other:?}"))),
+                }
+            }
+        }
+    };
+}
+from_value!(bool, Bool, |x: &bool| *x);
+from_value!(i64, Int, |x: &i64| *x);
+from_value!(f64, Double, |x: &f64| *x);
+from_value!(String, Str, |x: &String| x.clone());
+from_value!(Vec<f64>, DoubleArray, |x: &Vec<f64>| x.clone());
+from_value!(Vec<String>, StrArray, |x: &Vec<String>| x.clone());
+
+/// Declares a node's typed parameter struct and its table in one place.
+///
+/// ```ignore
+/// param_table! {
+///     pub struct P; pub const TABLE;
+///     rate: f64 = "rate_hz", Double, "1000.0", Check::Range(1.0, 1e4), false, "Loop rate, Hz";
+/// }
+/// ```
+#[macro_export]
+macro_rules! param_table {
+    ($(#[$m:meta])* pub struct $S:ident; pub const $T:ident;
+     $( $field:ident : $ty:ty = $name:literal, $kind:ident, $default:literal, $check:expr, $dynamic:literal, $doc:literal; )*) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct $S { $( #[doc = $doc] pub $field: $ty, )* }
+        /// The declarative parameter table (name, type, default, rule, dynamic, doc).
+        pub const $T: &[$crate::params::Spec] = &[ $( $crate::params::Spec {
+            name: $name, kind: $crate::params::Kind::$kind, default: $default,
+            check: $check, dynamic: $dynamic, doc: $doc } ),* ];
+        impl $S {
+            /// Builds the typed struct from values resolved against the table.
+            pub fn from_values(v: &$crate::params::Values) -> Result<Self, $crate::params::ParamError> {
+                Ok($S { $( $field: <$ty as $crate::params::FromValue>::from_value($name, v.get($name))?, )* })
+            }
+            /// Defaults only.
+            pub fn defaults() -> Self {
+                let v = $crate::params::resolve($T, &$crate::params::RosArgs::default(), "", "")
+                    .expect("parameter table defaults are valid");
+                Self::from_values(&v).expect("parameter table defaults are typed")
+            }
+        }
+    };
+}
+
+/// Parses a YAML literal (as given after `:=` or in a file) into a value of `spec.kind`.
+pub fn coerce(spec: &Spec, y: &serde_yaml::Value) -> Result<Value, ParamError> {
+    use serde_yaml::Value as Y;
+    let bad = |what: &str| {
+        ParamError::new(spec.name, format!("expects {}, got {what}", spec.kind.ros_name()))
+    };
+    let describe = |y: &Y| -> String {
+        serde_yaml::to_string(y).unwrap_or_default().trim().to_string()
+    };
+    let num = |y: &Y| -> Option<f64> {
+        match y {
+            Y::Number(n) => n.as_f64(),
+            // accept .nan/.inf spellings only to reject them by the rule below
+            _ => None,
+        }
+    };
+    let v = match spec.kind {
+        Kind::Bool => match y {
+            Y::Bool(b) => Value::Bool(*b),
+            _ => return Err(bad(&describe(y))),
+        },
+        Kind::Int => match y {
+            Y::Number(n) if n.is_i64() => Value::Int(n.as_i64().unwrap_or_default()),
+            _ => return Err(bad(&describe(y))),
+        },
+        Kind::Double => match num(y) {
+            Some(x) => Value::Double(x),
+            None => return Err(bad(&describe(y))),
+        },
+        Kind::Str => match y {
+            Y::String(s) => Value::Str(s.clone()),
+            Y::Null => Value::Str(String::new()),
+            Y::Number(n) => Value::Str(n.to_string()),
+            Y::Bool(b) => Value::Str(b.to_string()),
+            _ => return Err(bad(&describe(y))),
+        },
+        Kind::DoubleArray => match y {
+            Y::Sequence(s) => {
+                let mut out = Vec::with_capacity(s.len());
+                for e in s {
+                    out.push(num(e).ok_or_else(|| bad(&describe(y)))?);
+                }
+                Value::DoubleArray(out)
+            }
+            _ => return Err(bad(&describe(y))),
+        },
+        Kind::StrArray => match y {
+            Y::Sequence(s) => {
+                let mut out = Vec::with_capacity(s.len());
+                for e in s {
+                    match e {
+                        Y::String(x) => out.push(x.clone()),
+                        _ => return Err(bad(&describe(y))),
+                    }
+                }
+                Value::StrArray(out)
+            }
+            _ => return Err(bad(&describe(y))),
+        },
+    };
+    check(spec, &v)?;
+    Ok(v)
+}
+
+/// Applies `spec.check` to a typed value.
+pub fn check(spec: &Spec, v: &Value) -> Result<(), ParamError> {
+    let in_rule = |x: f64| -> bool {
+        match spec.check {
+            Check::Range(a, b) => x.is_finite() && x >= a && x <= b,
+            Check::Above(a, b) => x.is_finite() && x > a && x <= b,
+            _ => x.is_finite(),
+        }
+    };
+    let fail = |shown: String| {
+        ParamError::new(spec.name, format!("{shown} is outside the allowed range {}", spec.check))
+    };
+    match v {
+        Value::Double(x) if !in_rule(*x) => return Err(fail(format!("{x}"))),
+        Value::Int(i) if !in_rule(*i as f64) => return Err(fail(format!("{i}"))),
+        Value::DoubleArray(xs) => {
+            for (k, x) in xs.iter().enumerate() {
+                if !in_rule(*x) {
+                    return Err(fail(format!("element {k} = {x}")));
+                }
+            }
+        }
+        Value::Str(s) => match spec.check {
+            Check::OneOf(opts) if !opts.contains(&s.as_str()) => {
+                return Err(ParamError::new(
+                    spec.name,
+                    format!("\"{s}\" is not allowed; expected {}", spec.check),
+                ))
+            }
+            Check::NonEmpty if s.is_empty() => {
+                return Err(ParamError::new(spec.name, "must not be empty"))
+            }
+            _ => {}
+        },
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Parses `text` (a YAML scalar or flow sequence, as after `:=`) for `spec`.
+pub fn parse_literal(spec: &Spec, text: &str) -> Result<Value, ParamError> {
+    let y: serde_yaml::Value = serde_yaml::from_str(text)
+        .unwrap_or_else(|_| serde_yaml::Value::String(text.to_string()));
+    coerce(spec, &y)
+}
+
+/// What `--ros-args` carried (plus everything outside it in `other`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RosArgs {
+    pub node_name: Option<String>,
+    pub namespace: Option<String>,
+    /// `(from, to)` topic remappings, optionally `node:from:=to` (node filter kept in `.0`).
+    pub remaps: Vec<(String, String)>,
+    /// `-p name:=value` in order.
+    pub params: Vec<(String, String)>,
+    pub params_files: Vec<PathBuf>,
+    pub log_level: Option<String>,
+    /// Arguments outside `--ros-args ... [--]`.
+    pub other: Vec<String>,
+}
+
+/// An error in the command line itself.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("command line: {0}")]
+pub struct ArgError(pub String);
+
+impl RosArgs {
+    /// Parses ROS 2 command-line arguments (`--ros-args ... [--]`, repeatable).
+    pub fn parse(args: &[String]) -> Result<RosArgs, ArgError> {
+        let mut out = RosArgs::default();
+        let mut i = 0;
+        let mut in_ros = false;
+        let need = |i: usize, what: &str| -> Result<String, ArgError> {
+            args.get(i + 1).cloned().ok_or_else(|| ArgError(format!("{what} needs a value")))
+        };
+        while i < args.len() {
+            let a = args[i].as_str();
+            if !in_ros {
+                if a == "--ros-args" {
+                    in_ros = true;
+                } else {
+                    out.other.push(args[i].clone());
+                }
+                i += 1;
+                continue;
+            }
+            match a {
+                "--" => in_ros = false,
+                "--ros-args" => {}
+                "-p" | "--param" => {
+                    let kv = need(i, a)?;
+                    let (k, v) = kv
+                        .split_once(":=")
+                        .ok_or_else(|| ArgError(format!("{a} expects name:=value, got '{kv}'")))?;
+                    out.params.push((k.to_string(), v.to_string()));
+                    i += 1;
+                }
+                "--params-file" => {
+                    out.params_files.push(PathBuf::from(need(i, a)?));
+                    i += 1;
+                }
+                "-r" | "--remap" => {
+                    let kv = need(i, a)?;
+                    let (k, v) = kv
+                        .split_once(":=")
+                        .ok_or_else(|| ArgError(format!("{a} expects from:=to, got '{kv}'")))?;
+                    match k {
+                        "__ns" => out.namespace = Some(v.to_string()),
+                        "__node" | "__name" => out.node_name = Some(v.to_string()),
+                        _ => out.remaps.push((k.to_string(), v.to_string())),
+                    }
+                    i += 1;
+                }
+                "--log-level" => {
+                    out.log_level = Some(need(i, a)?);
+                    i += 1;
+                }
+                "-e" | "--enclave" | "--log-config-file" => i += 1,
+                "--disable-rosout-logs" | "--enable-rosout-logs" | "--disable-stdout-logs"
+                | "--enable-stdout-logs" | "--disable-external-lib-logs" => {}
+                _ => return Err(ArgError(format!("unknown ROS argument '{a}'"))),
+            }
+            i += 1;
+        }
+        if let Some(ns) = &out.namespace {
+            if !ns.starts_with('/') {
+                out.namespace = Some(format!("/{ns}"));
+            }
+        }
+        Ok(out)
+    }
+
+    /// Node name after `__node` remapping.
+    pub fn node_name<'a>(&'a self, default: &'a str) -> &'a str {
+        self.node_name.as_deref().unwrap_or(default)
+    }
+    /// Namespace after `__ns` remapping (always absolute, no trailing slash except "/").
+    pub fn namespace(&self) -> String {
+        let ns = self.namespace.clone().unwrap_or_else(|| "/".to_string());
+        let t = ns.trim_end_matches('/');
+        if t.is_empty() {
+            "/".to_string()
+        } else {
+            t.to_string()
+        }
+    }
+
+    /// Fully resolves `name` (relative to the namespace, `~` to the node), then applies
+    /// the first matching remap rule. Returns an absolute topic name.
+    pub fn resolve_topic(&self, node: &str, name: &str) -> String {
+        let ns = self.namespace();
+        let full = expand(&ns, node, name);
+        for (from, to) in &self.remaps {
+            let (filter, from) = match from.split_once(':') {
+                Some((n, f)) if !f.is_empty() && !n.is_empty() => (Some(n), f),
+                _ => (None, from.as_str()),
+            };
+            if let Some(n) = filter {
+                if n != node {
+                    continue;
+                }
+            }
+            if expand(&ns, node, from) == full {
+                return expand(&ns, node, to);
+            }
+        }
+        full
+    }
+}
+
+fn expand(ns: &str, node: &str, name: &str) -> String {
+    let join = |a: &str, b: &str| {
+        if a == "/" {
+            format!("/{b}")
+        } else {
+            format!("{a}/{b}")
+        }
+    };
+    if name.starts_with('/') {
+        name.to_string()
+    } else if let Some(rest) = name.strip_prefix("~/") {
+        join(&join(ns, node), rest)
+    } else if name == "~" {
+        join(ns, node)
+    } else {
+        join(ns, name)
+    }
+}
+
+fn flatten(prefix: &str, y: &serde_yaml::Value, out: &mut Vec<(String, serde_yaml::Value)>) {
+    match y {
+        serde_yaml::Value::Mapping(m) => {
+            for (k, v) in m {
+                let k = match k {
+                    serde_yaml::Value::String(s) => s.clone(),
+                    other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
+                };
+                let name = if prefix.is_empty() { k } else { format!("{prefix}.{k}") };
+                flatten(&name, v, out);
+            }
+        }
+        _ => out.push((prefix.to_string(), y.clone())),
+    }
+}
+
+/// Reads one ROS 2 parameter file and returns the flattened parameters that apply to
+/// the node `fqn` (e.g. `/arm1/hybrid_smc_controller`), in file order.
+pub fn read_params_file(path: &Path, fqn: &str) -> Result<Vec<(String, serde_yaml::Value)>, ParamError> {
+    let src = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ParamError { param: "--params-file".into(), reason: format!("cannot read: {e}"), origin: src.clone() })?;
+    let doc: serde_yaml::Value = serde_yaml::from_str(&text)
+        .map_err(|e| ParamError { param: "--params-file".into(), reason: format!("not valid YAML: {e}"), origin: src.clone() })?;
+    let top = match doc {
+        serde_yaml::Value::Mapping(m) => m,
+        serde_yaml::Value::Null => return Ok(Vec::new()),
+        _ => {
+            return Err(ParamError {
+                param: "--params-file".into(),
+                reason: "top level must be a map of node names".into(),
+                origin: src,
+            })
+        }
+    };
+    let base = fqn.rsplit('/').next().unwrap_or(fqn);
+    let mut out = Vec::new();
+    for (k, v) in top.iter() {
+        let key = k.as_str().unwrap_or("");
+        let applies = key == "/**"
+            || key == "**"
+            || key == base
+            || key == fqn
+            || key == format!("/{base}")
+            || key == format!("/**/{base}");
+        if !applies {
+            continue;
+        }
+        let rp = v.get("ros__parameters").ok_or_else(|| ParamError {
+            param: format!("{key}"),
+            reason: "missing 'ros__parameters:' under the node name".into(),
+            origin: src.clone(),
+        })?;
+        flatten("", rp, &mut out);
+    }
+    Ok(out)
+}
+
+/// Resolves all parameters of `table` for node `fqn` from the command line.
+/// `src_hint` names the context in messages.
+pub fn resolve(table: &[Spec], args: &RosArgs, fqn: &str, _src_hint: &str) -> Result<Values, ParamError> {
+    let mut vals = BTreeMap::new();
+    let find = |name: &str| -> Result<&Spec, ParamError> {
+        table.iter().find(|s| s.name == name).ok_or_else(|| {
+            let mut near: Vec<&str> = table
+                .iter()
+                .map(|s| s.name)
+                .filter(|n| {
+                    let last = name.rsplit('.').next().unwrap_or(name);
+                    n.contains(last) || last.contains(n.rsplit('.').next().unwrap_or(n))
+                })
+                .collect();
+            near.truncate(4);
+            let hint = if near.is_empty() {
+                "see --print-params for the list".to_string()
+            } else {
+                format!("did you mean {}?", near.join(", "))
+            };
+            ParamError::new(name, format!("unknown parameter ({hint})"))
+        })
+    };
+    for s in table {
+        let y: serde_yaml::Value = serde_yaml::from_str(s.default)
+            .map_err(|e| ParamError::new(s.name, format!("internal: bad default: {e}")))?;
+        vals.insert(s.name.to_string(), coerce(s, &y).map_err(|e| e.from_src("table default"))?);
+    }
+    for f in &args.params_files {
+        let src = f.display().to_string();
+        for (name, y) in read_params_file(f, fqn)? {
+            // parameters every ROS 2 node has; accepted and ignored if not in the table
+            if (name == "use_sim_time" || name == "qos_overrides") && find(&name).is_err() {
+                continue;
+            }
+            if name.starts_with("qos_overrides.") {
+                continue;
+            }
+            let spec = find(&name).map_err(|e| e.from_src(&src))?;
+            vals.insert(name.clone(), coerce(spec, &y).map_err(|e| e.from_src(&src))?);
+        }
+    }
+    for (name, text) in &args.params {
+        let spec = find(name).map_err(|e| e.from_src("-p"))?;
+        vals.insert(name.clone(), parse_literal(spec, text).map_err(|e| e.from_src("-p"))?);
+    }
+    Ok(Values(vals))
+}
+
+/// The table as a markdown table (for `--print-params` and the docs).
+pub fn markdown(table: &[Spec]) -> String {
+    let mut s = String::from("| parameter | type | default | allowed | runtime | description |\n|---|---|---|---|---|---|\n");
+    for p in table {
+        s.push_str(&format!(
+            "| `{}` | {} | `{}` | {} | {} | {} |\n",
+            p.name,
+            p.kind.ros_name(),
+            p.default,
+            p.check.to_string().replace('|', "\\|"),
+            if p.dynamic { "yes" } else { "no" },
+            p.doc
+        ));
+    }
+    s
+}
+
+/// The table as a ROS 2 parameter file with defaults (for `--print-params-yaml`).
+pub fn yaml_file(node: &str, table: &[Spec]) -> String {
+    let mut s = format!("{node}:\n  ros__parameters:\n");
+    for p in table {
+        s.push_str(&format!("    # {} ({}, {})\n    {}: {}\n", p.doc, p.kind.ros_name(), p.check, p.name, p.default));
+    }
+    s
+}
+
+/// Converts to ros2-client's parameter value.
+pub fn to_ros(v: &Value) -> ros2_client::ParameterValue {
+    use ros2_client::ParameterValue as P;
+    match v {
+        Value::Bool(b) => P::Boolean(*b),
+        Value::Int(i) => P::Integer(*i),
+        Value::Double(x) => P::Double(*x),
+        Value::Str(s) => P::String(s.clone()),
+        Value::DoubleArray(x) => P::DoubleArray(x.clone()),
+        Value::StrArray(x) => P::StringArray(x.clone()),
+    }
+}
+
+/// Converts from ros2-client's parameter value, checked against `spec`.
+pub fn from_ros(spec: &Spec, v: &ros2_client::ParameterValue) -> Result<Value, ParamError> {
+    use ros2_client::ParameterValue as P;
+    let val = match (spec.kind, v) {
+        (Kind::Bool, P::Boolean(b)) => Value::Bool(*b),
+        (Kind::Int, P::Integer(i)) => Value::Int(*i),
+        (Kind::Double, P::Double(x)) => Value::Double(*x),
+        (Kind::Double, P::Integer(i)) => Value::Double(*i as f64),
+        (Kind::Str, P::String(s)) => Value::Str(s.clone()),
+        (Kind::DoubleArray, P::DoubleArray(x)) => Value::DoubleArray(x.clone()),
+        (Kind::StrArray, P::StringArray(x)) => Value::StrArray(x.clone()),
+        _ => return Err(ParamError::new(spec.name, format!("expects {}", spec.kind.ros_name()))),
+    };
+    check(spec, &val)?;
+    Ok(val)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const T: &[Spec] = &[
+        Spec { name: "rate_hz", kind: Kind::Double, default: "1000.0", check: Check::Range(10.0, 20000.0), dynamic: false, doc: "rate" },
+        Spec { name: "mode", kind: Kind::Str, default: "realtime", check: Check::OneOf(&["realtime", "lockstep"]), dynamic: false, doc: "mode" },
+        Spec { name: "gains.k", kind: Kind::DoubleArray, default: "[1.0, 2.0]", check: Check::Range(0.0, 100.0), dynamic: true, doc: "k" },
+        Spec { name: "n", kind: Kind::Int, default: "3", check: Check::Range(1.0, 8.0), dynamic: false, doc: "n" },
+    ];
+    fn args(v: &[&str]) -> RosArgs {
+        RosArgs::parse(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()
+    }
+
+    #[test]
+    fn defaults_and_overrides() {
+        let v = resolve(T, &args(&["--ros-args", "-p", "rate_hz:=500", "-p", "gains.k:=[3, 4.5]"]), "/x", "").unwrap();
+        assert_eq!(v.get("rate_hz"), Some(&Value::Double(500.0)));
+        assert_eq!(v.get("gains.k"), Some(&Value::DoubleArray(vec![3.0, 4.5])));
+        assert_eq!(v.get("mode"), Some(&Value::Str("realtime".into())));
+    }
+
+    #[test]
+    fn out_of_range_names_parameter_and_range() {
+        let e = resolve(T, &args(&["--ros-args", "-p", "rate_hz:=5"]), "/x", "").unwrap_err();
+        assert_eq!(e.param, "rate_hz");
+        assert!(e.to_string().contains("[10, 20000]"), "{e}");
+        let e = resolve(T, &args(&["--ros-args", "-p", "mode:=fast"]), "/x", "").unwrap_err();
+        assert!(e.to_string().contains("realtime | lockstep"), "{e}");
+        let e = resolve(T, &args(&["--ros-args", "-p", "gains.k:=[1, .nan]"]), "/x", "").unwrap_err();
+        assert!(e.to_string().contains("element 1"), "{e}");
+        let e = resolve(T, &args(&["--ros-args", "-p", "n:=2.5"]), "/x", "").unwrap_err();
+        assert!(e.to_string().contains("expects int"), "{e}");
+        let e = resolve(T, &args(&["--ros-args", "-p", "rate:=5"]), "/x", "").unwrap_err();
+        assert!(e.to_string().contains("unknown parameter"), "{e}");
+    }
+
+    #[test]
+    fn params_file_keys_and_nesting() {
+        let dir = std::env::temp_dir().join(format!("params-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("p.yaml");
+        std::fs::write(&f, "/**:\n  ros__parameters:\n    rate_hz: 200.0\nctl:\n  ros__parameters:\n    gains:\n      k: [7.0]\nother:\n  ros__parameters:\n    rate_hz: 1.0\n").unwrap();
+        let a = args(&["--ros-args", "--params-file", f.to_str().unwrap(), "-p", "n:=4"]);
+        let v = resolve(T, &a, "/arm1/ctl", "").unwrap();
+        assert_eq!(v.get("rate_hz"), Some(&Value::Double(200.0)));
+        assert_eq!(v.get("gains.k"), Some(&Value::DoubleArray(vec![7.0])));
+        assert_eq!(v.get("n"), Some(&Value::Int(4)));
+        std::fs::write(&f, "ctl:\n  ros__parameters:\n    rate_hz: 0.5\n").unwrap();
+        let e = resolve(T, &a, "/ctl", "").unwrap_err();
+        assert!(e.to_string().contains("p.yaml"), "{e}");
+    }
+
+    #[test]
+    fn names_and_remaps() {
+        let a = args(&["--ros-args", "-r", "__ns:=/arm1", "-r", "__node:=c2", "-r", "wrench:=/ft/wrench", "-r", "/arm1/joint_states:=js"]);
+        assert_eq!(a.namespace(), "/arm1");
+        assert_eq!(a.node_name("x"), "c2");
+        assert_eq!(a.resolve_topic("c2", "wrench"), "/ft/wrench");
+        assert_eq!(a.resolve_topic("c2", "joint_states"), "/arm1/js");
+        assert_eq!(a.resolve_topic("c2", "/clock"), "/clock");
+        assert_eq!(a.resolve_topic("c2", "~/state"), "/arm1/c2/state");
+        let b = args(&["--foo", "--ros-args", "-p", "a:=1", "--", "--bar"]);
+        assert_eq!(b.other, vec!["--foo".to_string(), "--bar".to_string()]);
+        assert!(RosArgs::parse(&["--ros-args".into(), "-x".into()]).is_err());
+    }
+}

@@ -1,0 +1,236 @@
+//! Real-time helpers: monotonic clock, absolute-deadline sleep (clock_nanosleep with
+//! TIMER_ABSTIME), timer slack, lock-free histograms and the fixed-rate ticker with
+//! overrun handling (skip to the next future deadline, never a burst of catch-up
+//! steps).
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+
+/// CLOCK_MONOTONIC in nanoseconds.
+#[inline]
+pub fn now_ns() -> i64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: valid pointer to a timespec on the stack.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as i64 * 1_000_000_000 + ts.tv_nsec as i64
+}
+
+/// Sleeps until the absolute CLOCK_MONOTONIC time `deadline_ns` (retries on EINTR).
+#[inline]
+pub fn sleep_until(deadline_ns: i64) {
+    let ts = libc::timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    };
+    loop {
+        // SAFETY: valid timespec; remaining-time pointer unused with TIMER_ABSTIME.
+        let r = unsafe {
+            libc::clock_nanosleep(libc::CLOCK_MONOTONIC, libc::TIMER_ABSTIME, &ts, std::ptr::null_mut())
+        };
+        if r != libc::EINTR {
+            break;
+        }
+    }
+}
+
+/// Sets this thread's timer slack to 1 ns (default 50 µs would add to every wake-up).
+pub fn set_timer_slack_1ns() -> bool {
+    // SAFETY: prctl with integer arguments.
+    unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong, 0, 0, 0) == 0 }
+}
+
+/// Opt-in SCHED_FIFO for the calling thread; Err says why the system refused.
+pub fn set_fifo_priority(prio: i32) -> Result<(), String> {
+    let p = libc::sched_param { sched_priority: prio };
+    // SAFETY: plain syscall on the calling thread.
+    let r = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &p) };
+    if r == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::from_raw_os_error(r).to_string())
+    }
+}
+
+/// Opt-in mlockall(MCL_CURRENT | MCL_FUTURE).
+pub fn lock_memory() -> Result<(), String> {
+    // SAFETY: plain syscall.
+    let r = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) };
+    if r == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error().to_string())
+    }
+}
+
+/// A fixed-rate ticker against absolute deadlines.
+///
+/// `wait()` sleeps to the next deadline and returns the lateness (ns). If the loop
+/// body overran so that one or more deadlines are already past, the ticker advances
+/// to the first deadline still in the future (one step, not a burst) and counts the
+/// skipped periods as overruns.
+pub struct Ticker {
+    period_ns: i64,
+    next_ns: i64,
+    pub overruns: u64,
+}
+
+impl Ticker {
+    pub fn new(period_ns: i64, start_ns: i64) -> Ticker {
+        Ticker { period_ns, next_ns: start_ns + period_ns, overruns: 0 }
+    }
+    pub fn period_ns(&self) -> i64 {
+        self.period_ns
+    }
+    /// The deadline the next `wait` sleeps to.
+    pub fn next_deadline(&self) -> i64 {
+        self.next_ns
+    }
+    /// Sleeps to the next deadline; returns `(deadline, lateness_ns)`.
+    pub fn wait(&mut self) -> (i64, i64) {
+        let now = now_ns();
+        if now > self.next_ns {
+            // Overran: skip every deadline already in the past.
+            let missed = (now - self.next_ns) / self.period_ns + 1;
+            self.overruns += missed as u64;
+            self.next_ns += missed * self.period_ns;
+        }
+        let deadline = self.next_ns;
+        sleep_until(deadline);
+        let late = now_ns() - deadline;
+        self.next_ns += self.period_ns;
+        (deadline, late)
+    }
+}
+
+/// Lock-free histogram with 1 µs buckets up to `N` µs (+ overflow), written by the
+/// control thread (one relaxed atomic add per sample), read and reset by the
+/// diagnostics thread. Keeps a window (reset on `take_window`) and a total.
+pub struct Hist {
+    window: Box<[AtomicU32]>,
+    total: Box<[AtomicU32]>,
+    max_window: AtomicU64,
+    max_total: AtomicU64,
+}
+
+/// Percentiles of a histogram, µs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Summary {
+    pub count: u64,
+    pub p50_us: f64,
+    pub p99_us: f64,
+    pub max_us: f64,
+    pub mean_us: f64,
+}
+
+impl Hist {
+    pub const BUCKETS: usize = 20_000;
+    pub fn new() -> Hist {
+        let mk = || (0..=Self::BUCKETS).map(|_| AtomicU32::new(0)).collect::<Vec<_>>().into_boxed_slice();
+        Hist { window: mk(), total: mk(), max_window: AtomicU64::new(0), max_total: AtomicU64::new(0) }
+    }
+    /// Records one sample (ns; negative values count as 0).
+    #[inline]
+    pub fn record(&self, ns: i64) {
+        let ns = ns.max(0) as u64;
+        let b = ((ns / 1000) as usize).min(Self::BUCKETS);
+        self.window[b].fetch_add(1, Ordering::Relaxed);
+        self.total[b].fetch_add(1, Ordering::Relaxed);
+        self.max_window.fetch_max(ns, Ordering::Relaxed);
+        self.max_total.fetch_max(ns, Ordering::Relaxed);
+    }
+    fn summarize(b: &[AtomicU32], max: u64, reset: bool) -> Summary {
+        let counts: Vec<u64> = b
+            .iter()
+            .map(|c| if reset { c.swap(0, Ordering::Relaxed) } else { c.load(Ordering::Relaxed) } as u64)
+            .collect();
+        let n: u64 = counts.iter().sum();
+        if n == 0 {
+            return Summary::default();
+        }
+        let pct = |p: f64| -> f64 {
+            let target = ((n as f64) * p).ceil().max(1.0) as u64;
+            let mut acc = 0;
+            for (i, c) in counts.iter().enumerate() {
+                acc += c;
+                if acc >= target {
+                    return i as f64 + 0.5;
+                }
+            }
+            Self::BUCKETS as f64
+        };
+        let mean = counts.iter().enumerate().map(|(i, c)| (i as f64 + 0.5) * *c as f64).sum::<f64>() / n as f64;
+        Summary { count: n, p50_us: pct(0.5), p99_us: pct(0.99), max_us: max as f64 / 1000.0, mean_us: mean }
+    }
+    /// Summary of the samples since the last call, and resets the window.
+    pub fn take_window(&self) -> Summary {
+        let m = self.max_window.swap(0, Ordering::Relaxed);
+        Self::summarize(&self.window, m, true)
+    }
+    /// Summary of every sample so far.
+    pub fn total(&self) -> Summary {
+        Self::summarize(&self.total, self.max_total.load(Ordering::Relaxed), false)
+    }
+}
+
+impl Default for Hist {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Resident set size and CPU time (user+system, s) of this process, from /proc.
+pub fn rss_and_cpu() -> (f64, f64) {
+    let rss_mb = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1).and_then(|x| x.parse::<f64>().ok()))
+        })
+        .map(|kb| kb / 1024.0)
+        .unwrap_or(0.0);
+    let cpu = std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            let rest = s.rsplit(')').next()?.to_string();
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            let ut: f64 = f.get(11)?.parse().ok()?;
+            let st: f64 = f.get(12)?.parse().ok()?;
+            // SAFETY: sysconf is always safe.
+            let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
+            Some((ut + st) / hz)
+        })
+        .unwrap_or(0.0);
+    (rss_mb, cpu)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticker_skips_instead_of_bursting() {
+        let mut t = Ticker::new(1_000_000, now_ns());
+        t.wait();
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        let before = now_ns();
+        let (d, _) = t.wait();
+        // the deadline it slept to is in the future relative to when the overrun was noticed
+        assert!(d >= before, "slept to a past deadline");
+        assert!(t.overruns >= 4, "overruns {}", t.overruns);
+        let (d2, _) = t.wait();
+        assert_eq!(d2 - d, 1_000_000);
+    }
+
+    #[test]
+    fn hist_percentiles() {
+        let h = Hist::new();
+        for i in 0..100 {
+            h.record(i * 1000);
+        }
+        let s = h.take_window();
+        assert_eq!(s.count, 100);
+        assert!((s.p50_us - 49.5).abs() < 1.0, "{s:?}");
+        assert!((s.p99_us - 98.5).abs() < 1.0, "{s:?}");
+        assert_eq!(h.take_window().count, 0);
+        assert_eq!(h.total().count, 100);
+    }
+}

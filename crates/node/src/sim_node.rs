@@ -1,0 +1,369 @@
+//! `hybrid-smc sim`: the ROS 2 node `constrained_arm_sim`.
+//!
+//! Integrates the constrained arm (crate `sim`) and publishes, per control period, in
+//! this order: `/wrench` (geometry_msgs/WrenchStamped, sensor frame
+//! `sensor_frame_id`: the force the surface applies to the tool, see
+//! `sim::Measurement::force`), `/joint_states` (sensor_msgs/JointState, URDF names,
+//! position/velocity/effort = applied torque) and `/clock` (rosgraph_msgs/Clock, sim
+//! time). All stamps are sim time (s since reset).
+//!
+//! Subscribes `/effort_controller/commands` (std_msgs/Float64MultiArray): **one torque
+//! per joint in URDF model order** (the order of `/joint_states.name`), N·m, held
+//! (zero-order hold) until the next command. Wrong length or non-finite commands are
+//! rejected and counted; the previous torque stays applied.
+//!
+//! Modes (`mode`):
+//! - `realtime`: advances `1/rate_hz` of sim time per wall-clock period (absolute
+//!   deadlines) with the newest command;
+//! - `lockstep`: advances `control_period` exactly once per received command, then
+//!   publishes — deterministic on a loaded machine (if no command arrives within
+//!   `lockstep_timeout` the last state is published again);
+//! - `fast`: as realtime without sleeping.
+//!
+//! Service `~/reset` (std_srvs/srv/Trigger, Fast DDS request layout as ros2-client
+//! serves it): back to `q0`, time 0.
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use nalgebra::Vector3;
+use ros2_client::{NodeOptions, Publisher, Server, ServiceMapping, ServiceTypeName, Subscription};
+use rustdds::mio1::{Events, Interest, Poll, Token};
+
+use crate::dds::{self, Mailbox};
+use crate::msgs::{self, FixedVec, MAX_JOINTS};
+use crate::param_table;
+use crate::params::{self, Check, RosArgs};
+use crate::qos;
+use crate::rt::{self, Ticker};
+
+pub const NODE_NAME: &str = "constrained_arm_sim";
+
+param_table! {
+    /// Parameters of `constrained_arm_sim` (see `config/sim.yaml`).
+    pub struct SimParams; pub const SIM_PARAMS;
+    mode: String = "mode", Str, "realtime", Check::OneOf(&["realtime", "lockstep", "fast"]), false, "realtime | lockstep (one control period per received command) | fast";
+    rate_hz: f64 = "rate_hz", Double, "1000.0", Check::Range(1.0, 20000.0), false, "Publish rate in realtime/fast mode (Hz); sim time advances 1/rate_hz per sample";
+    control_period: f64 = "control_period", Double, "0.001", Check::Above(0.0, 1.0), false, "Sim time advanced per command in lockstep mode (s)";
+    lockstep_timeout: f64 = "lockstep_timeout", Double, "0.05", Check::Above(0.0, 10.0), false, "Lockstep: republish the state if no command arrives within this (s, wall clock)";
+    wait_for_command: bool = "wait_for_command", Bool, "true", Check::Any, false, "Hold time at 0 (publishing) until the first command arrives";
+    urdf: String = "urdf", Str, "config/arm4dof.urdf", Check::NonEmpty, false, "URDF of the arm";
+    tool_frame: String = "tool_frame", Str, "tool0", Check::NonEmpty, false, "URDF frame of the tool tip";
+    plane_normal: Vec<f64> = "plane.normal", DoubleArray, "[0.0, 0.0, 1.0]", Check::Range(-1.0, 1.0), false, "Plane unit normal (world), from the surface toward the arm";
+    plane_offset: f64 = "plane.offset", Double, "0.05", Check::Range(-10.0, 10.0), false, "Plane offset d (m): Φ = n·p_tool − d";
+    q0: Vec<f64> = "q0", DoubleArray, "[0.0, 0.3, 0.5, 0.4]", Check::Range(-7.0, 7.0), false, "Initial joint positions (rad, URDF order); one joint is adjusted to put the tool on the plane";
+    initial_tool: Vec<f64> = "initial_tool", DoubleArray, "[]", Check::Range(-10.0, 10.0), false, "Initial tool pose on the plane [x, y, pitch] (m, m, rad), solved by IK from q0 as seed; empty = q0 as given";
+    gravity: Vec<f64> = "gravity", DoubleArray, "[0.0, 0.0, -9.81]", Check::Range(-100.0, 100.0), false, "Gravity (world, m/s²)";
+    dt: f64 = "dt", Double, "0.0001", Check::Above(0.0, 0.01), false, "Integration step (s)";
+    integrator: String = "integrator", Str, "rk4", Check::OneOf(&["rk4"]), false, "Integrator";
+    contact: String = "contact", Str, "bilateral", Check::OneOf(&["bilateral", "unilateral"]), false, "Contact model";
+    seed: i64 = "seed", Int, "0", Check::Range(0.0, 1e15), false, "Sensor-noise seed";
+    mass_scale: f64 = "plant.mass_scale", Double, "1.0", Check::Above(0.0, 10.0), false, "Plant mass scale vs the URDF (model uncertainty)";
+    inertia_scale: f64 = "plant.inertia_scale", Double, "1.0", Check::Above(0.0, 10.0), false, "Plant inertia scale vs the URDF";
+    viscous: Vec<f64> = "plant.viscous", DoubleArray, "[]", Check::Range(0.0, 1e3), false, "Viscous joint friction (N·m·s/rad) per joint; empty = none";
+    coulomb: Vec<f64> = "plant.coulomb", DoubleArray, "[]", Check::Range(0.0, 1e3), false, "Coulomb joint friction (N·m) per joint; empty = none";
+    coulomb_smoothing: f64 = "plant.coulomb_smoothing", Double, "0.05", Check::Above(0.0, 100.0), false, "tanh smoothing velocity of Coulomb friction (rad/s)";
+    landing_tol: f64 = "landing_tolerance", Double, "0.000001", Check::Above(0.0, 0.1), false, "Unilateral contact: landing tolerance on Φ (m)";
+    q_noise: f64 = "sensors.q_noise_std", Double, "0.0", Check::Range(0.0, 1.0), false, "Joint position noise std (rad)";
+    v_noise: f64 = "sensors.v_noise_std", Double, "0.0", Check::Range(0.0, 10.0), false, "Joint velocity noise std (rad/s)";
+    f_noise: f64 = "sensors.force_noise_std", Double, "0.0", Check::Range(0.0, 100.0), false, "Force noise std (N)";
+    delay: f64 = "sensors.delay_s", Double, "0.0", Check::Range(0.0, 1.0), false, "Measurement delay (s)";
+    sensor_rpy: Vec<f64> = "sensors.sensor_rpy", DoubleArray, "[0.0, 0.0, 0.0]", Check::Range(-7.0, 7.0), false, "tool_R_sensor, URDF roll-pitch-yaw (rad)";
+    sensor_frame_id: String = "sensor_frame_id", Str, "ft_sensor", Check::NonEmpty, false, "header.frame_id of /wrench";
+    publish_clock: bool = "publish_clock", Bool, "true", Check::Any, false, "Publish /clock (sim time)";
+}
+
+fn usage() -> String {
+    format!(
+        "usage: hybrid-smc sim [--print-params | --print-params-yaml] [--ros-args -p name:=value --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to]\n\nParameters:\n{}",
+        params::markdown(SIM_PARAMS)
+    )
+}
+
+pub fn configure(args: &[String]) -> Result<(RosArgs, SimParams), (String, u8)> {
+    let ra = RosArgs::parse(args).map_err(|e| (format!("{e}\n{}", usage()), 2))?;
+    for o in &ra.other {
+        match o.as_str() {
+            "--help" | "-h" => return Err((usage(), 0)),
+            "--print-params" => return Err((params::markdown(SIM_PARAMS), 0)),
+            "--print-params-yaml" => return Err((params::yaml_file(NODE_NAME, SIM_PARAMS), 0)),
+            _ => return Err((format!("unknown argument '{o}'\n{}", usage()), 2)),
+        }
+    }
+    let fqn = crate::controller::fqn(&ra, NODE_NAME);
+    let vals = params::resolve(SIM_PARAMS, &ra, &fqn, "").map_err(|e| (e.to_string(), 2))?;
+    let p = SimParams::from_values(&vals).map_err(|e| (e.to_string(), 2))?;
+    Ok((ra, p))
+}
+
+/// q0, or the IK solution for `initial_tool` seeded with q0.
+pub fn initial_q(p: &SimParams, model: &arm::Model, plane: &arm::Plane) -> Result<Vec<f64>, String> {
+    let mut q = p.q0.clone();
+    if p.initial_tool.is_empty() {
+        return Ok(q);
+    }
+    if p.initial_tool.len() != 3 {
+        return Err(format!("parameter 'initial_tool': needs [x, y, pitch], got {} values", p.initial_tool.len()));
+    }
+    let mut data = arm::Data::new(model);
+    let t = [p.initial_tool[0], p.initial_tool[1], p.initial_tool[2]];
+    hybrid::ik::solve(model, &mut data, plane, t, &mut q).map_err(|e| format!("parameter 'initial_tool' {t:?}: inverse kinematics failed: {e}"))?;
+    Ok(q)
+}
+
+pub fn build_sim(p: &SimParams) -> Result<(arm::Model, sim::Simulator, Vec<f64>), String> {
+    let model = crate::controller::load_model(&p.urdf, &p.tool_frame)?;
+    if p.gravity.len() != 3 {
+        return Err("parameter 'gravity': needs 3 elements".into());
+    }
+    let model = model.with_gravity(Vector3::new(p.gravity[0], p.gravity[1], p.gravity[2]));
+    let n = model.nv();
+    if n > MAX_JOINTS {
+        return Err(format!("parameter 'urdf': {n} joints > {MAX_JOINTS}"));
+    }
+    if p.q0.len() != n {
+        return Err(format!("parameter 'q0': has {} values, the URDF has {n} joints {:?}", p.q0.len(), model.joint_names()));
+    }
+    if p.plane_normal.len() != 3 || p.sensor_rpy.len() != 3 {
+        return Err("parameter 'plane.normal' / 'sensors.sensor_rpy': need 3 elements".into());
+    }
+    let plane = arm::Plane::new(Vector3::new(p.plane_normal[0], p.plane_normal[1], p.plane_normal[2]), p.plane_offset)
+        .map_err(|e| format!("parameter 'plane.normal': {e}"))?;
+    let mut cfg = sim::SimConfig { dt: p.dt, seed: p.seed as u64, ..Default::default() };
+    cfg.contact = match p.contact.as_str() {
+        "unilateral" => sim::ContactModel::Unilateral { landing_tolerance_m: p.landing_tol },
+        _ => sim::ContactModel::Bilateral,
+    };
+    cfg.plant.mass_scale = p.mass_scale;
+    cfg.plant.inertia_scale = p.inertia_scale;
+    for (name, v) in [("plant.viscous", &p.viscous), ("plant.coulomb", &p.coulomb)] {
+        if !v.is_empty() && v.len() != n {
+            return Err(format!("parameter '{name}': has {} values, expected {n} (or empty)", v.len()));
+        }
+    }
+    if !p.viscous.is_empty() {
+        cfg.plant.viscous = p.viscous.clone();
+    }
+    if !p.coulomb.is_empty() {
+        cfg.plant.coulomb = p.coulomb.clone();
+    }
+    cfg.plant.coulomb_smoothing = p.coulomb_smoothing;
+    cfg.sensors.q_noise_std = p.q_noise;
+    cfg.sensors.v_noise_std = p.v_noise;
+    cfg.sensors.force_noise_std = p.f_noise;
+    cfg.sensors.delay_s = p.delay;
+    cfg.sensors.sensor_frame_rotation_rpy = [p.sensor_rpy[0], p.sensor_rpy[1], p.sensor_rpy[2]];
+    let q0 = initial_q(p, &model, &plane)?;
+    let mut s = sim::Simulator::new(&model, plane, cfg).map_err(|e| format!("simulator: {e}"))?;
+    s.reset(&q0, &vec![0.0; n]).map_err(|e| format!("parameter 'q0': {e}"))?;
+    Ok((model, s, q0))
+}
+
+pub fn sim_main(args: Vec<String>) -> ExitCode {
+    crate::init_logging();
+    let (ra, p) = match configure(&args) {
+        Ok(x) => x,
+        Err((msg, code)) => {
+            if code == 0 {
+                use std::io::Write;
+                let _ = writeln!(std::io::stdout(), "{msg}");
+            } else {
+                eprintln!("hybrid-smc sim: {msg}");
+            }
+            return ExitCode::from(code);
+        }
+    };
+    let (model, simu, q0) = match build_sim(&p) {
+        Ok(x) => x,
+        Err(m) => {
+            eprintln!("hybrid-smc sim: {m}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(ra, p, model, simu, q0) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(m) => {
+            eprintln!("hybrid-smc sim: {m}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+type Cmd = FixedVec<MAX_JOINTS>;
+
+struct Pubs {
+    js: Publisher<msgs::JointState>,
+    wr: Publisher<msgs::WrenchStamped>,
+    clock: Publisher<msgs::Clock>,
+}
+
+fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q0: Vec<f64>) -> Result<(), String> {
+    let name = ra.node_name(NODE_NAME).to_string();
+    let (_ctx, mut node) = dds::open_node(&ra, NODE_NAME, NodeOptions::new().enable_rosout(true))?;
+    let t = |n: &str| ra.resolve_topic(&name, n);
+    let cmd_topic = t("effort_controller/commands");
+    let tp = dds::topic(&node, &cmd_topic, "std_msgs", "Float64MultiArray", &qos::RELIABLE10)?;
+    let mut cmd_sub: Subscription<msgs::Float64MultiArray> =
+        node.create_subscription(&tp, Some(qos::RELIABLE10)).map_err(|e| format!("subscribe {cmd_topic}: {e:?}"))?;
+    let pubs = {
+        let tj = dds::topic(&node, &t("joint_states"), "sensor_msgs", "JointState", &qos::RELIABLE10)?;
+        let tw = dds::topic(&node, &t("wrench"), "geometry_msgs", "WrenchStamped", &qos::RELIABLE10)?;
+        let tc = dds::topic(&node, &t("/clock"), "rosgraph_msgs", "Clock", &qos::CLOCK)?;
+        Pubs {
+            js: node.create_publisher(&tj, Some(qos::RELIABLE10)).map_err(|e| format!("{e:?}"))?,
+            wr: node.create_publisher(&tw, Some(qos::RELIABLE10)).map_err(|e| format!("{e:?}"))?,
+            clock: node.create_publisher(&tc, Some(qos::CLOCK)).map_err(|e| format!("{e:?}"))?,
+        }
+    };
+    let reset_name = t("~/reset");
+    let mut server: Server<msgs::TriggerRequest, msgs::TriggerResponse> = node
+        .create_server(
+            ServiceMapping::Enhanced,
+            &dds::topic_name(&reset_name)?,
+            &ServiceTypeName::new("std_srvs", "Trigger"),
+            qos::RELIABLE10,
+            qos::RELIABLE10,
+        )
+        .map_err(|e| format!("service {reset_name}: {e:?}"))?;
+
+    let stop = dds::stop_flag();
+    let spinner = dds::spawn_spinner(&mut node, stop.clone())?;
+    let n = model.nv();
+    let names: Vec<String> = model.joint_names().to_vec();
+    let cmd_box = Arc::new(Mailbox::new(Cmd::default()));
+    let reset_req = Arc::new(AtomicBool::new(false));
+    let rejected = Arc::new(AtomicU64::new(0));
+    tracing::info!(node = %crate::controller::fqn(&ra, NODE_NAME), mode = %p.mode, joints = ?names, "simulator started");
+
+    // receiver: commands and the reset service
+    let rx = {
+        let (stop, cb, rr, rej) = (stop.clone(), cmd_box.clone(), reset_req.clone(), rejected.clone());
+        std::thread::Builder::new()
+            .name("ros-receive".into())
+            .spawn(move || {
+                let Ok(mut poll) = Poll::new() else { return };
+                if poll.registry().register(&mut cmd_sub, Token(0), Interest::READABLE).is_err()
+                    || poll.registry().register(&mut server, Token(1), Interest::READABLE).is_err()
+                {
+                    tracing::error!("mio register failed");
+                    return;
+                }
+                let mut ev = Events::with_capacity(16);
+                while !stop.load(Ordering::Relaxed) {
+                    let _ = poll.poll(&mut ev, Some(Duration::from_millis(100)));
+                    loop {
+                        let mut any = false;
+                        while let Ok(Some((m, _))) = cmd_sub.take() {
+                            any = true;
+                            if m.data.len() != n || !m.data.iter().all(|x| x.is_finite()) {
+                                let k = rej.fetch_add(1, Ordering::Relaxed) + 1;
+                                if k.is_power_of_two() {
+                                    tracing::warn!(count = k, "command rejected: {} values (expected {n}), all finite: {}", m.data.len(), m.data.iter().all(|x| x.is_finite()));
+                                }
+                                continue;
+                            }
+                            cb.put(Cmd::from_slice(&m.data));
+                        }
+                        while let Ok(Some((id, _req))) = server.receive_request() {
+                            any = true;
+                            rr.store(true, Ordering::SeqCst);
+                            let _ = server.send_response(id, msgs::TriggerResponse { success: true, message: "reset to q0".into() });
+                        }
+                        if !any {
+                            break;
+                        }
+                    }
+                }
+            })
+            .map_err(|e| e.to_string())?
+    };
+
+    let mut meas = sim::Measurement::new(n);
+    let mut tau = vec![0.0; n];
+    let mut js = msgs::JointState {
+        header: msgs::Header { stamp: msgs::Time::default(), frame_id: String::new() },
+        name: names.clone(),
+        position: vec![0.0; n],
+        velocity: vec![0.0; n],
+        effort: vec![0.0; n],
+    };
+    let publish = |simu: &mut sim::Simulator, meas: &mut sim::Measurement, tau: &[f64], js: &mut msgs::JointState| {
+        simu.measure(meas);
+        let stamp = msgs::Time::from_secs(meas.t);
+        let _ = pubs.wr.publish(msgs::WrenchStamped {
+            header: msgs::Header { stamp, frame_id: p.sensor_frame_id.clone() },
+            wrench: msgs::Wrench {
+                force: msgs::Vector3 { x: meas.force[0], y: meas.force[1], z: meas.force[2] },
+                torque: msgs::Vector3 { x: meas.torque[0], y: meas.torque[1], z: meas.torque[2] },
+            },
+        });
+        js.header.stamp = stamp;
+        js.position.copy_from_slice(&meas.q);
+        js.velocity.copy_from_slice(&meas.v);
+        js.effort.copy_from_slice(tau);
+        let _ = pubs.js.publish(js.clone());
+        if p.publish_clock {
+            let _ = pubs.clock.publish(msgs::Clock { clock: msgs::Time::from_secs(simu.time()) });
+        }
+    };
+    let mut last_seq = 0u64;
+    let mut failures = 0u64;
+    let step_period = if p.mode == "lockstep" { p.control_period } else { 1.0 / p.rate_hz };
+    let period_ns = (1e9 / p.rate_hz) as i64;
+    let mut ticker = Ticker::new(period_ns, rt::now_ns());
+    rt::set_timer_slack_1ns();
+    let mut started = !p.wait_for_command;
+    publish(&mut simu, &mut meas, &tau, &mut js);
+    let mut last_log = rt::now_ns();
+    while !stop.load(Ordering::Relaxed) {
+        if reset_req.swap(false, Ordering::SeqCst) {
+            match simu.reset(&q0, &vec![0.0; n]) {
+                Ok(()) => tracing::info!("reset to q0"),
+                Err(e) => tracing::error!("reset failed: {e}"),
+            }
+            started = !p.wait_for_command;
+            publish(&mut simu, &mut meas, &tau, &mut js);
+        }
+        let (seq, cmd) = match p.mode.as_str() {
+            "lockstep" => {
+                let (seq, c) = cmd_box.wait_newer(last_seq, Duration::from_secs_f64(p.lockstep_timeout));
+                if seq == last_seq {
+                    publish(&mut simu, &mut meas, &tau, &mut js); // lost sample or no controller yet
+                    continue;
+                }
+                (seq, c)
+            }
+            "fast" => {
+                std::thread::yield_now();
+                cmd_box.get()
+            }
+            _ => {
+                ticker.wait();
+                cmd_box.get()
+            }
+        };
+        if seq != last_seq {
+            last_seq = seq;
+            tau.copy_from_slice(cmd.as_slice());
+            started = true;
+        }
+        if started {
+            if let Err(e) = simu.advance(&tau, step_period) {
+                failures += 1;
+                if failures.is_power_of_two() {
+                    tracing::error!(count = failures, "simulation step refused: {e}");
+                }
+            }
+        }
+        publish(&mut simu, &mut meas, &tau, &mut js);
+        if rt::now_ns() - last_log > 5_000_000_000 {
+            last_log = rt::now_ns();
+            tracing::debug!(t = simu.time(), lambda = simu.lambda(), "sim");
+        }
+    }
+    stop.store(true, Ordering::SeqCst);
+    let _ = rx.join();
+    let _ = spinner.join();
+    Ok(())
+}
