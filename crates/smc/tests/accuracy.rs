@@ -165,3 +165,41 @@ fn observer_and_direct_both_run_on_a_coupled_plant() {
     // direct Algorithm 1 is the more accurate of the two here (the §5 finding)
     assert!(sups[1] < sups[0], "{sups:?}");
 }
+
+/// Algorithm 1 with measurement noise |n| ≤ N: without a guard the noise fakes singular
+/// points; with a guard above the noise's peak-to-peak (2N) far fewer are detected.
+/// Measured trade-off (printed): the guard delays detection, so in the steady-state
+/// zig-zag the residual is *larger* with the guard (N = 1e-4: ≈ 1.5e-3 vs ≈ 3.7e-4);
+/// both stay within a noise-proportional neighbourhood.
+/// Returns sup|z1| over [3, 6] s and the number of singular points detected.
+fn noisy_run(noise: f64, guard: f64) -> (f64, u64) {
+    let p = SuboptimalParams::new(6.0, 2.0, 0.5).with_guard(guard);
+    let mut alg = Suboptimal::new(p).unwrap();
+    let mut plant = DoubleIntegrator { z1: 0.5, z2: -0.3, t: 0.0 };
+    let hs = h_of(1);
+    let mut seed = 12345u64;
+    let mut rnd = move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let tr = plant.run(6000, 1e-3, NSUB, |z| alg.step(z + noise * rnd()), |t, _, _, _| {
+        (0.95 * hs.eval(t), 1.15 + 0.3 * (5.0 * t).sin())
+    });
+    (sup_after(&tr.samples, 3.0).0, alg.extrema_count())
+}
+
+#[test]
+fn noise_guard_on_algorithm1() {
+    let clean = noisy_run(0.0, 0.0);
+    for n in [1e-5, 1e-4] {
+        let raw = noisy_run(n, 0.0);
+        let guarded = noisy_run(n, 2.5 * n);
+        println!("noise {n:e}: clean {clean:?}, no guard {raw:?}, guard 2.5·N {guarded:?}");
+        // both converge to a noise-proportional neighbourhood
+        assert!(raw.0 < clean.0 + 30.0 * n, "unguarded sup {}", raw.0);
+        assert!(guarded.0 < clean.0 + 30.0 * n, "guarded sup {}", guarded.0);
+        // the guard removes the noise-made singular points
+        assert!(raw.1 > clean.1, "noise should add extrema: {} vs {}", raw.1, clean.1);
+        assert!(2 * guarded.1 < raw.1, "guard: {} vs {}", guarded.1, raw.1);
+    }
+}
