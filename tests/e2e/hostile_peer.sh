@@ -5,7 +5,7 @@
 # it publishes is finite and within limits, and /diagnostics counts each rejection.
 # Fails loudly (never passes vacuously) when the binary, the venv or cyclonedds is missing.
 set -euo pipefail
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+ROOT=$(d=$(cd "$(dirname "$0")" && pwd); while [ "$d" != / ] && ! [ -f "$d/Cargo.toml" -a -d "$d/crates" ]; do d=$(dirname "$d"); done; echo "$d")
 NETNS_RUN=${NETNS_RUN:-$ROOT/../shared/tools/netns-run}
 BIN=${HYBRID_SMC_BIN:-${CARGO_TARGET_DIR:-$ROOT/target}/release/hybrid-smc}
 PY=${PYTHON:-$ROOT/.venv/bin/python}
