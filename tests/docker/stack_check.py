@@ -121,7 +121,7 @@ def phase_safe(p, a):
     wrench samples; run.sh then stops the sim container. Measures the reaction from the
     last /wrench sample that arrived to the first state that is not reaching/sliding."""
     seen = {"phases": set(), "diag_levels": set(), "diag_msgs": set(), "tau_max_after_stop": 0.0,
-            "tau_finite": True}
+            "tau_finite": True, "torque_msgs_after_stop": 0}
     stopped = [False]
 
     def on_state(st):
@@ -140,6 +140,8 @@ def phase_safe(p, a):
                 seen["tau_finite"] = False
             elif stopped[0]:
                 seen["tau_max_after_stop"] = max(seen["tau_max_after_stop"], abs(x))
+        if stopped[0]:
+            seen["torque_msgs_after_stop"] += 1
 
     if not wait_for(p, lambda: p.state.sample is not None and running(p.state.sample)
                     and p.wrench.age() < 0.2, a.timeout, "ready"):
@@ -170,7 +172,9 @@ def phase_safe(p, a):
         time.sleep(0.02)
     alive = p.state.count > c0 or p.diag.age() < 3.0
     out = {k: sorted(v) if isinstance(v, set) else v for k, v in seen.items()}
-    out.update(controller_publishing=alive, last=fmt_state(p.state.sample), sim_stopped=stopped[0])
+    st = p.state.sample
+    out.update(controller_publishing=alive, last=fmt_state(st), sim_stopped=stopped[0],
+               measurement_age_s=None if st is None else st.measurement_age)
     if how:
         say(f"safe reaction {reaction:.3f} s after the last /wrench sample: {how}")
         done(0, safe=how, reaction_s=round(reaction, 3), **out)
