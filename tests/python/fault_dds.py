@@ -246,6 +246,7 @@ class TorqueMonitor:
         self.last_t = None
         self.max_abs = [0.0] * len(tau_max)
         self.times = []
+        self.max_gap = 0.0
         self.lock = threading.Lock()
         self.col = Collector(peer.reader("effort_controller/commands", Float64MultiArray, qos_reliable(1000)), self._on)
         self.col.start()
@@ -254,6 +255,8 @@ class TorqueMonitor:
         d = list(s.data)
         with self.lock:
             self.count += 1
+            if self.last_t is not None:
+                self.max_gap = max(self.max_gap, t - self.last_t)
             self.last, self.last_t = d, t
             self.times.append(t)
             if len(d) != len(self.tau_max):
