@@ -48,6 +48,8 @@ pub struct Dynamics {
     pub n: usize,
     /// Cholesky factor of M (row-major, lower triangle).
     pub chol: Vec<f64>,
+    /// 1 / L_ii.
+    pub inv_diag: Vec<f64>,
     /// J (n).
     pub jrow: Vec<f64>,
     /// M⁻¹ Jᵀ (n).
@@ -68,7 +70,6 @@ pub struct Dynamics {
     pub beta: f64,
     pub stiffness: f64,
     pub damping: f64,
-    rhs: Vec<f64>,
 }
 
 impl Dynamics {
@@ -94,6 +95,7 @@ impl Dynamics {
             pt,
             n,
             chol: vec![0.0; n * n],
+            inv_diag: vec![0.0; n],
             jrow: vec![0.0; n],
             minv_jt: vec![0.0; n],
             s: 0.0,
@@ -108,7 +110,6 @@ impl Dynamics {
             beta,
             stiffness,
             damping,
-            rhs: vec![0.0; n],
         }
     }
 
@@ -122,12 +123,9 @@ impl Dynamics {
         }
         arm::compute_all_terms(&self.model, &mut self.data, q, v);
         self.plane.terms(&self.data, &mut self.pt);
-        for i in 0..n {
-            for j in 0..n {
-                self.chol[i * n + j] = self.data.mass_matrix[(i, j)];
-            }
-        }
-        if !cholesky_in_place(&mut self.chol, n) {
+        // M is symmetric: its column-major storage is also its row-major storage
+        self.chol.copy_from_slice(self.data.mass_matrix.as_slice());
+        if !cholesky_in_place(&mut self.chol, &mut self.inv_diag, n) {
             return Err(SimError::Numerical("mass matrix not positive definite"));
         }
         for i in 0..n {
@@ -137,7 +135,7 @@ impl Dynamics {
         self.drift = self.pt.drift;
         self.phid = dot(&self.jrow, v);
         self.minv_jt.copy_from_slice(&self.jrow);
-        cholesky_solve(&self.chol, n, &mut self.minv_jt);
+        cholesky_solve(&self.chol, &self.inv_diag, n, &mut self.minv_jt);
         self.s = dot(&self.jrow, &self.minv_jt);
         for i in 0..n {
             let vi = v[i];
@@ -162,7 +160,7 @@ impl Dynamics {
         for i in 0..n {
             acc[i] = tau[i] + self.fric[i] - self.data.bias[i];
         }
-        cholesky_solve(&self.chol, n, &mut acc[..n]);
+        cholesky_solve(&self.chol, &self.inv_diag, n, &mut acc[..n]);
         let lambda = match mode {
             Mode::Free => 0.0,
             Mode::Compliant => {
@@ -185,7 +183,6 @@ impl Dynamics {
                 acc[i] += self.minv_jt[i] * lambda;
             }
         }
-        let _ = &self.rhs;
         Ok(lambda)
     }
 

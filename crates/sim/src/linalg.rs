@@ -6,45 +6,44 @@
 //! nothing beyond this factorisation.
 
 /// Factor the symmetric positive-definite row-major `a` (n × n) in place: on return the
-/// lower triangle holds `L` with `a = L Lᵀ` (the strict upper triangle is left as is).
-/// Returns `false` (and leaves `a` partly overwritten) when a pivot is not positive
-/// and finite.
+/// lower triangle holds `L` with `a = L Lᵀ` (the strict upper triangle is left as is) and
+/// `inv_diag[i] = 1 / L_ii`. Returns `false` (and leaves `a` partly overwritten) when a
+/// pivot is not positive and finite.
 #[inline]
-pub fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
-    debug_assert!(a.len() >= n * n);
+pub fn cholesky_in_place(a: &mut [f64], inv_diag: &mut [f64], n: usize) -> bool {
+    let a = &mut a[..n * n];
+    let inv_diag = &mut inv_diag[..n];
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            let l = a[j * n + k];
-            d -= l * l;
-        }
+        let (upper, lower) = a.split_at_mut(j * n);
+        let _ = upper;
+        let (row_j, rest) = lower.split_at_mut(n);
+        let d = row_j[j] - row_j[..j].iter().map(|l| l * l).sum::<f64>();
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
         let djj = d.sqrt();
-        a[j * n + j] = djj;
+        row_j[j] = djj;
         let inv = 1.0 / djj;
-        for i in (j + 1)..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s * inv;
+        inv_diag[j] = inv;
+        for row_i in rest.chunks_exact_mut(n) {
+            let s = row_i[j] - row_i[..j].iter().zip(&row_j[..j]).map(|(x, y)| x * y).sum::<f64>();
+            row_i[j] = s * inv;
         }
     }
     true
 }
 
-/// Solve `L Lᵀ x = b` in place (`b` becomes `x`), `l` from [`cholesky_in_place`].
+/// Solve `L Lᵀ x = b` in place (`b` becomes `x`), `l`, `inv_diag` from [`cholesky_in_place`].
 #[inline]
-pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+pub fn cholesky_solve(l: &[f64], inv_diag: &[f64], n: usize, b: &mut [f64]) {
+    let l = &l[..n * n];
+    let inv_diag = &inv_diag[..n];
+    let b = &mut b[..n];
     // forward: L y = b
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
+        let row = &l[i * n..i * n + i];
+        let s = b[i] - row.iter().zip(&b[..i]).map(|(x, y)| x * y).sum::<f64>();
+        b[i] = s * inv_diag[i];
     }
     // backward: Lᵀ x = y
     for i in (0..n).rev() {
@@ -52,7 +51,7 @@ pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
         for k in (i + 1)..n {
             s -= l[k * n + i] * b[k];
         }
-        b[i] = s / l[i * n + i];
+        b[i] = s * inv_diag[i];
     }
 }
 
@@ -91,8 +90,9 @@ mod tests {
             let mut b = vec![0.0; n];
             for i in 0..n { b[i] = (0..n).map(|j| a[i*n+j]*x[j]).sum(); }
             let mut l = a.clone();
-            prop_assert!(cholesky_in_place(&mut l, n));
-            cholesky_solve(&l, n, &mut b);
+            let mut inv = vec![0.0; n];
+            prop_assert!(cholesky_in_place(&mut l, &mut inv, n));
+            cholesky_solve(&l, &inv, n, &mut b);
             for i in 0..n { prop_assert!((b[i]-x[i]).abs() < 1e-9 * (1.0 + x[i].abs())); }
         }
     }
@@ -100,8 +100,9 @@ mod tests {
     #[test]
     fn rejects_indefinite() {
         let mut a = vec![1.0, 2.0, 2.0, 1.0];
-        assert!(!cholesky_in_place(&mut a, 2));
+        let mut inv = vec![0.0; 2];
+        assert!(!cholesky_in_place(&mut a, &mut inv, 2));
         let mut b = vec![f64::NAN];
-        assert!(!cholesky_in_place(&mut b, 1));
+        assert!(!cholesky_in_place(&mut b, &mut inv, 1));
     }
 }

@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::config::{ContactModel, Integrator, SimConfig};
 use crate::delay::DelayLine;
 use crate::dynamics::{Dynamics, Mode};
-use crate::linalg::{cholesky_solve, dot};
+use crate::linalg::dot;
 use crate::ode::{dopri_factor, Dopri5, Rk4};
 use crate::rng::Rng;
 use crate::SimError;
@@ -58,12 +58,22 @@ impl Measurement {
 }
 
 /// Counters of contact events since the last reset.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactEvents {
     /// Lift-offs (unilateral: λ reached 0 and the tool left the plane).
     pub lift_offs: u64,
     /// Landings (unilateral: plastic impacts).
     pub landings: u64,
+    /// Located time of the last lift-off (s), NaN if none.
+    pub last_lift_off_t: f64,
+    /// Located time of the last landing (s), NaN if none.
+    pub last_landing_t: f64,
+}
+
+impl ContactEvents {
+    fn cleared() -> Self {
+        ContactEvents { lift_offs: 0, landings: 0, last_lift_off_t: f64::NAN, last_landing_t: f64::NAN }
+    }
 }
 
 struct EnergyWs {
@@ -250,7 +260,7 @@ impl Simulator {
             unilateral_tol,
             lambda: 0.0,
             h_adapt: cfg.dt,
-            events: ContactEvents::default(),
+            events: ContactEvents::cleared(),
             last_impulse: 0.0,
             rng: Rng::new(cfg.seed),
             delay: DelayLine::new(width, cap),
@@ -435,7 +445,7 @@ impl Simulator {
         self.lambda = 0.0;
         self.tau.iter_mut().for_each(|z| *z = 0.0);
         self.h_adapt = self.cfg.dt;
-        self.events = ContactEvents::default();
+        self.events = ContactEvents::cleared();
         self.last_impulse = 0.0;
         self.q_ref.copy_from_slice(&x[..n]);
         self.delay.clear();
@@ -583,6 +593,9 @@ impl Simulator {
         let mut nevents = 0usize;
         let mut substeps = 0usize;
         let unilateral = self.unilateral_tol.is_some();
+        // Landing triggers below −tol/2 (then is located to |Φ| ≤ tol): right after a
+        // lift-off Φ ≈ 0 and round-off alone must not fake a landing.
+        let tol_land = self.unilateral_tol.unwrap_or(0.0);
         while rem > dt * 1e-12 {
             substeps += 1;
             if substeps > MAX_SUBSTEPS {
@@ -594,10 +607,12 @@ impl Simulator {
                 if self.mode == Mode::Constrained && lam0 < 0.0 {
                     self.mode = Mode::Free;
                     self.events.lift_offs += 1;
+                    self.events.last_lift_off_t = self.t + (dt - rem);
                     nevents += 1;
                     lam0 = self.k1_at_x()?;
-                } else if self.mode == Mode::Free && self.dynm.phi < 0.0 {
+                } else if self.mode == Mode::Free && self.dynm.phi < -0.5 * tol_land {
                     self.land()?;
+                    self.events.last_landing_t = self.t + (dt - rem);
                     nevents += 1;
                     continue;
                 }
@@ -635,18 +650,28 @@ impl Simulator {
             };
             // ---- event detection at the end of the trial step
             let g1 = self.event_value(lam1);
-            if unilateral && nevents < MAX_EVENTS_PER_STEP && g1 < 0.0 && self.mode != Mode::Compliant {
+            let triggered = match self.mode {
+                Mode::Constrained => g1 < 0.0,
+                Mode::Free => g1 < -0.5 * tol_land,
+                Mode::Compliant => false,
+            };
+            if unilateral && nevents < MAX_EVENTS_PER_STEP && triggered {
                 let s = self.locate_event(h, g0, g1)?; // x_best holds the state at the event
                 self.x.copy_from_slice(&self.x_best);
                 rem -= s;
                 nevents += 1;
                 self.dynm.eval(&self.x)?;
+                let t_ev = self.t + (dt - rem);
                 match self.mode {
                     Mode::Constrained => {
                         self.mode = Mode::Free;
                         self.events.lift_offs += 1;
+                        self.events.last_lift_off_t = t_ev;
                     }
-                    Mode::Free => self.land()?,
+                    Mode::Free => {
+                        self.land()?;
+                        self.events.last_landing_t = t_ev;
+                    }
                     Mode::Compliant => {}
                 }
                 continue;
@@ -789,10 +814,5 @@ impl Simulator {
             }
         }
         self.delay.push(self.t, &self.rec);
-    }
-
-    #[doc(hidden)]
-    pub fn _internal_minv(&self, b: &mut [f64]) {
-        cholesky_solve(&self.dynm.chol, self.n, b);
     }
 }
