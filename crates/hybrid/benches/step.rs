@@ -1,0 +1,63 @@
+//! One controller step, uncertain-J (no model) and known-J (FK + Jacobian + H⁺), on the
+//! paper's 4-DOF arm. `cargo bench -p hybrid --bench step`.
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+use arm::{Model, Plane};
+use hybrid::{Controller, ControllerConfig, Law, Measurement, Mode, Setpoint, Start};
+
+fn model() -> Model {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf");
+    Model::from_urdf_file(p, "tool0").expect("config/arm4dof.urdf")
+}
+
+pub fn cfg(mode: Mode) -> ControllerConfig {
+    ControllerConfig {
+        joint_names: ["base_yaw", "shoulder", "elbow", "wrist_pitch"].iter().map(|s| s.to_string()).collect(),
+        q2_joint: "shoulder".into(),
+        mode,
+        law: Law::SecondOrder,
+        period_s: 1e-3,
+        c: vec![8.0; 3],
+        wm: vec![60.0, 30.0, 5.0],
+        alpha: vec![1.5; 3],
+        beta: vec![0.5; 3],
+        noise_guard: vec![0.0; 3],
+        k2: 30.0,
+        sign_j2: -1.0,
+        tau_max: vec![80.0, 120.0, 60.0, 15.0],
+        tau_rate_max: vec![1e4; 4],
+        start: Start::GravityHold,
+        observer: None,
+        first_order_gain: vec![],
+        super_twisting: None,
+        first_order_k2: None,
+        bounds: None,
+        contact_threshold_n: 0.5,
+        sliding_threshold: 1e-2,
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let plane = Plane::new(nalgebra::Vector3::z(), 0.05).unwrap();
+    let q = [0.0, -0.525, 1.653, -0.128];
+    let v = [0.01, -0.02, 0.03, -0.01];
+    let sp = Setpoint::joint(10.0, &[0.05, 1.7, -0.15], 0.3);
+    for (name, mode) in [("step_uncertain_j", Mode::UncertainJ), ("step_known_j", Mode::KnownJ)] {
+        let mut ctl = Controller::new(cfg(mode), Some(model()), plane).unwrap();
+        ctl.start(&Measurement { t: 0.0, q: &q, v: &v, lambda: 0.0, effort: None }).unwrap();
+        let mut tau = [0.0; 4];
+        let mut t = 0.0;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                t += 1e-3;
+                let m = Measurement { t, q: black_box(&q), v: black_box(&v), lambda: black_box(9.9), effort: None };
+                ctl.step(&m, black_box(&sp), &mut tau).unwrap();
+                black_box(tau[0])
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
