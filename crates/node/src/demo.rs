@@ -361,7 +361,7 @@ fn run(d: &DemoArgs, cargs: &mut Vec<String>, sargs: &mut Vec<String>) -> Result
     let t0 = first.header.stamp.as_secs();
     let start_pos = [first.tool_position.x, first.tool_position.y];
     let pos1 = d.pos1.unwrap_or([start_pos[0] - 0.03, start_pos[1] + 0.03]);
-    let pos2 = d.pos2.unwrap_or([pos1[0] + 0.05, pos1[1] - 0.15]);
+    let pos2 = d.pos2.unwrap_or([pos1[0] + 0.05, pos1[1] - 0.05]);
     let ramp = (d.duration / 8.0).min(0.5);
     let send = |f: f64, p: [f64; 2]| {
         let m = msgs::HybridSetpoint { header: msgs::Header::default(), position: msgs::Point { x: p[0], y: p[1], z: 0.0 }, force: f, ramp_time: ramp };

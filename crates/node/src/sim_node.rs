@@ -52,8 +52,8 @@ param_table! {
     tool_frame: String = "tool_frame", Str, "tool0", Check::NonEmpty, false, "URDF frame of the tool tip";
     plane_normal: Vec<f64> = "plane.normal", DoubleArray, "[0.0, 0.0, 1.0]", Check::Range(-1.0, 1.0), false, "Plane unit normal (world), from the surface toward the arm";
     plane_offset: f64 = "plane.offset", Double, "0.05", Check::Range(-10.0, 10.0), false, "Plane offset d (m): Φ = n·p_tool − d";
-    q0: Vec<f64> = "q0", DoubleArray, "[0.0, 0.3, 0.5, 0.4]", Check::Range(-7.0, 7.0), false, "Initial joint positions (rad, URDF order); one joint is adjusted to put the tool on the plane";
-    initial_tool: Vec<f64> = "initial_tool", DoubleArray, "[]", Check::Range(-10.0, 10.0), false, "Initial tool pose on the plane [x, y, pitch] (m, m, rad), solved by IK from q0 as seed; empty = q0 as given";
+    q0: Vec<f64> = "q0", DoubleArray, "[0.0, -0.5, 1.6, -0.1]", Check::Range(-7.0, 7.0), false, "Initial joint positions (rad, URDF order); one joint is adjusted to put the tool on the plane";
+    initial_tool: Vec<f64> = "initial_tool", DoubleArray, "[0.55, 0.0, 1.0]", Check::Range(-10.0, 10.0), false, "Initial tool pose on the plane [x, y, pitch] (m, m, rad), solved by IK from q0 as seed; empty = q0 as given";
     gravity: Vec<f64> = "gravity", DoubleArray, "[0.0, 0.0, -9.81]", Check::Range(-100.0, 100.0), false, "Gravity (world, m/s²)";
     dt: f64 = "dt", Double, "0.0001", Check::Above(0.0, 0.01), false, "Integration step (s)";
     integrator: String = "integrator", Str, "rk4", Check::OneOf(&["rk4"]), false, "Integrator";

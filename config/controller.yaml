@@ -1,0 +1,50 @@
+# ROS 2 parameter file of the controller node (hybrid-smc controller --ros-args --params-file config/controller.yaml).
+# Values: the paper scenario (config/scenarios/paper.yaml). Every parameter, its type,
+# range and meaning: `hybrid-smc controller --print-params`. `/**:` applies to any node name.
+hybrid_smc_controller:
+  ros__parameters:
+    rate_hz: 1000.0                 # T = 1 ms
+    trigger: timer                  # timer | measurement (lock-step with the simulator)
+    urdf: config/arm4dof.urdf
+    tool_frame: tool0
+    gravity: [0.0, 0.0, -9.81]
+    plane:
+      normal: [0.0, 0.0, 1.0]       # from the table toward the arm
+      offset: 0.05                  # table top z = 0.05 m
+    mode: uncertain_j               # paper §4.1: only sign(J2) known
+    law: second_order               # Algorithm 1 on s1
+    start: gravity_hold
+    q2_joint: shoulder              # J2 ≈ -0.5 m over the task
+    gains:
+      c: [8.0, 8.0, 8.0]            # s1 = e1' + c e1, q1 = [base_yaw, elbow, wrist_pitch]
+      wm: [20.0, 20.0, 2.0]         # N·m/s
+      alpha: [1.5, 1.5, 1.5]
+      beta: [0.5, 0.5, 0.5]
+      noise_guard: [0.0, 0.0, 0.0]
+      k2: 40.0                      # N·m/s
+      sign_j2: -1.0
+    limits:
+      tau_max: [80.0, 120.0, 60.0, 15.0]            # URDF effort limits, N·m
+      tau_rate_max: [2000.0, 2000.0, 2000.0, 500.0]  # N·m/s
+      force_min: 0.0                # accepted force setpoints, N
+      force_max: 60.0
+      workspace: [0.2, 0.8, -0.4, 0.4]  # accepted tool targets [x_min, x_max, y_min, y_max], m
+      ramp_time_min: 0.0
+    setpoint:
+      force: 10.0                   # λd at start, N
+      ramp_time: 0.2                # s, for setpoints that give none
+      initial_tool: [0.50, 0.10, 1.0]   # x, y (m), pitch (rad); [] = hold the start posture
+      keep_pitch: false
+      pitch: 1.0                    # pitch of position setpoints (rad)
+    wrench:
+      frame: sensor                 # rotate with FK(q) · tool_R_sensor
+      frame_id: ""                  # accept any header.frame_id
+      sensor_rpy: [0.0, 0.0, 0.0]
+    watchdog:
+      max_age: 0.05                 # s
+    state_rate_hz: 100.0
+    diagnostics_rate_hz: 1.0
+    rt:
+      priority: 0                   # SCHED_FIFO priority (0 = off)
+      lock_memory: false
+      cpu: -1
