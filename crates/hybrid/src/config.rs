@@ -408,3 +408,36 @@ mod tests {
         assert_eq!(l, Law::SuperTwisting);
     }
 }
+
+/// Configurations shared by the unit tests of several modules.
+#[cfg(test)]
+pub(crate) mod tests_support {
+    use super::*;
+    /// The paper scenario's controller (config/scenarios/paper.yaml).
+    pub(crate) fn paper_cfg(mode: Mode) -> ControllerConfig {
+        ControllerConfig {
+            joint_names: ["base_yaw", "shoulder", "elbow", "wrist_pitch"].iter().map(|s| s.to_string()).collect(),
+            q2_joint: "shoulder".into(),
+            mode,
+            law: Law::SecondOrder,
+            period_s: 1e-3,
+            c: vec![8.0; 3],
+            wm: vec![60.0, 30.0, 5.0],
+            alpha: vec![1.5; 3],
+            beta: vec![0.5; 3],
+            noise_guard: vec![0.0; 3],
+            k2: 30.0,
+            sign_j2: -1.0,
+            tau_max: vec![80.0, 120.0, 60.0, 15.0],
+            tau_rate_max: vec![1e4; 4],
+            start: Start::GravityHold,
+            observer: None,
+            first_order_gain: vec![],
+            super_twisting: None,
+            first_order_k2: None,
+            bounds: None,
+            contact_threshold_n: 0.5,
+            sliding_threshold: 1e-2,
+        }
+    }
+}

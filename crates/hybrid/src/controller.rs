@@ -573,3 +573,143 @@ impl Controller {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::tests_support::paper_cfg;
+    use arm::{compute_all_terms, compute_reduced, Partition, PlaneTerms, Reduced};
+
+    fn model() -> Model {
+        Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf"), "tool0").unwrap()
+    }
+    fn plane() -> Plane {
+        Plane::new(nalgebra::Vector3::z(), 0.05).unwrap()
+    }
+    const Q: [f64; 4] = [0.1, -0.525, 1.653, -0.128];
+
+    /// The decoupling matrix A = [H⁺ | Jᵀ] (eq. 16) against arm's reduced quantities
+    /// (an independent implementation: Cholesky-based H, H⁺ from the partition), and
+    /// A⁻¹ A = I.
+    #[test]
+    fn known_j_decoupling_matches_arm_reduced_quantities() {
+        let m = model();
+        let mut c = Controller::new(paper_cfg(Mode::KnownJ), Some(m.clone()), plane()).unwrap();
+        let j2 = c.update_known_j(&Q);
+        let mut d = Data::new(&m);
+        compute_all_terms(&m, &mut d, &Q, &[0.0; 4]);
+        let mut pt = PlaneTerms::new(&m);
+        plane().terms(&d, &mut pt);
+        let part = Partition::new(&m, "shoulder").unwrap();
+        let mut red = Reduced::new(&m, 1);
+        compute_reduced(&m, &d, &pt, &part, &[0.0; 4], &mut red);
+        assert!((j2 - red.j2).abs() < 1e-12);
+        for k in 0..3 {
+            for r in 0..4 {
+                assert!((c.a_cols[k][r] - red.h_pinv[(r, k)]).abs() < 1e-12, "H+ [{r},{k}]");
+            }
+        }
+        for r in 0..4 {
+            assert!((c.a_cols[3][r] - pt.jacobian[r]).abs() < 1e-12);
+        }
+        // round trip x → τ → x
+        let x1 = [0.3, -1.2, 0.7, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut tau = [0.0; MAX_DOF];
+        c.map_known(&x1, 2.5, &mut tau);
+        let (mut y1, mut y2) = ([0.0; MAX_DOF], 0.0);
+        c.unmap_known(&tau, &mut y1, &mut y2);
+        for k in 0..3 {
+            assert!((x1[k] - y1[k]).abs() < 1e-12);
+        }
+        assert!((y2 - 2.5).abs() < 1e-12);
+    }
+
+    fn meas<'a>(t: f64, q: &'a [f64], v: &'a [f64], lambda: f64) -> Measurement<'a> {
+        Measurement { t, q, v, lambda, effort: None }
+    }
+
+    /// ALGORITHM.md §5: v2 = +K2·sign(λ − λd) (known J), +K2·sign(J2)·sign(λ − λd)
+    /// (uncertain J); and the physical effect: too much force → the shoulder torque moves
+    /// so as to press less (a positive shoulder torque lowers the arm: presses more).
+    #[test]
+    fn force_loop_sign_and_bumpless_start() {
+        for mode in [Mode::UncertainJ, Mode::KnownJ] {
+            let m = model();
+            let mut d = Data::new(&m);
+            let g = compute_gravity(&m, &mut d, &Q).clone();
+            let mut c = Controller::new(paper_cfg(mode), Some(m), plane()).unwrap();
+            let v = [0.0; 4];
+            c.start(&meas(0.0, &Q, &v, 0.0)).unwrap();
+            // bumpless: start torque = g(q0)
+            for i in 0..4 {
+                assert!((c.diagnostics().tau[i] - g[i]).abs() < 1e-12);
+            }
+            let sp = Setpoint::joint(10.0, &[Q[0], Q[2], Q[3]], 0.0);
+            let mut tau = [0.0; 4];
+            c.step(&meas(1e-3, &Q, &v, 20.0), &sp, &mut tau).unwrap();
+            let dg = &c.diagnostics();
+            assert!(dg.s2 > 0.0);
+            match mode {
+                Mode::UncertainJ => assert_eq!(dg.v2, 30.0 * -1.0),
+                Mode::KnownJ => assert_eq!(dg.v2, 30.0),
+            }
+            // continuity: |Δτ| ≤ T·(largest gain) per joint (uncertain J exactly; known J
+            // through the bounded H⁺, Jᵀ entries)
+            for i in 0..4 {
+                assert!((tau[i] - g[i]).abs() <= 1e-3 * 90.0 * 1.5, "joint {i}: {} vs {}", tau[i], g[i]);
+            }
+            // shoulder presses less: its torque decreased
+            assert!(tau[1] < g[1], "{mode:?}: {} !< {}", tau[1], g[1]);
+        }
+    }
+
+    /// Anti-windup: a channel saturated in the direction of saturation stops integrating
+    /// and leaves the limit on the first reversed step.
+    #[test]
+    fn anti_windup_stops_at_the_limit_and_recovers_at_once() {
+        let mut cfg = paper_cfg(Mode::UncertainJ);
+        cfg.start = Start::MeasuredEffort;
+        cfg.tau_max = vec![80.0, 1.0, 60.0, 15.0];
+        let mut c = Controller::new(cfg, None, plane()).unwrap();
+        let v = [0.0; 4];
+        let e = [0.0; 4];
+        c.start(&Measurement { effort: Some(&e), ..meas(0.0, &Q, &v, 0.0) }).unwrap();
+        let sp = Setpoint::joint(10.0, &[Q[0], Q[2], Q[3]], 0.0);
+        let mut tau = [0.0; 4];
+        // λ ≪ λd: v2 = K2·(−1)·(−1) = +30 → τ_shoulder rises to +1 and stops there
+        for k in 1..200 {
+            c.step(&meas(k as f64 * 1e-3, &Q, &v, 0.0), &sp, &mut tau).unwrap();
+            assert!(tau[1] <= 1.0);
+        }
+        assert_eq!(tau[1], 1.0);
+        assert!(c.diagnostics().saturated[1]);
+        assert_eq!(c.diagnostics().tau2, 1.0);
+        // reverse: leaves the limit on the first step
+        c.step(&meas(0.2, &Q, &v, 50.0), &sp, &mut tau).unwrap();
+        assert!((tau[1] - (1.0 - 30.0e-3)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn uncertain_j_runs_without_a_model_and_refuses_ik_setpoints() {
+        let mut cfg = paper_cfg(Mode::UncertainJ);
+        cfg.start = Start::MeasuredEffort;
+        let mut c = Controller::new(cfg.clone(), None, plane()).unwrap();
+        let v = [0.0; 4];
+        let e = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(c.start(&meas(0.0, &Q, &v, 0.0)), Err(StepError::MissingEffort));
+        c.start(&Measurement { effort: Some(&e), ..meas(0.0, &Q, &v, 0.0) }).unwrap();
+        let mut tau = [0.0; 4];
+        c.step(&meas(1e-3, &Q, &v, 0.0), &Setpoint::joint(5.0, &[0.0, 1.6, 0.0], 0.5), &mut tau).unwrap();
+        let tool = Setpoint { lambda_d: 5.0, target: crate::Target::Tool { x: 0.5, y: 0.0, pitch: 1.0 }, ramp_time: 0.5 };
+        assert_eq!(c.step(&meas(2e-3, &Q, &v, 0.0), &tool, &mut tau), Err(StepError::Setpoint(PlanError::NeedsModel)));
+        // known J needs the model; gravity hold needs it at start
+        assert!(Controller::new(paper_cfg(Mode::KnownJ), None, plane()).is_err());
+        let mut c = Controller::new(paper_cfg(Mode::UncertainJ), None, plane()).unwrap();
+        assert_eq!(c.start(&meas(0.0, &Q, &v, 0.0)), Err(StepError::NeedsModel));
+        // time going backwards is refused
+        let mut c = Controller::new(cfg, None, plane()).unwrap();
+        c.start(&Measurement { effort: Some(&e), ..meas(1.0, &Q, &v, 0.0) }).unwrap();
+        assert_eq!(c.step(&meas(0.5, &Q, &v, 0.0), &Setpoint::joint(5.0, &[0.0; 3], 0.0), &mut tau), Err(StepError::BadTime));
+        assert_eq!(c.diagnostics().rejected, 1);
+    }
+}
