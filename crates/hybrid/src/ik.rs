@@ -104,3 +104,45 @@ pub fn tangent(model: &Model, data: &mut Data, plane: &Plane, q: &[f64], dxy: [f
     let (_, jac) = task(model, data, plane, q, [0.0; 3]);
     min_norm_step(&jac, n, Vector4::new(dxy[0], dxy[1], 0.0, 0.0), 0.0, &mut dq[..n])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use arm::forward_kinematics;
+
+    fn model() -> Model {
+        Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf"), "tool0").unwrap()
+    }
+
+    /// IK against forward kinematics (oracle: arm's FK, and the pitch recomputed from the
+    /// tool rotation), and the tangent against finite differences of IK solutions.
+    #[test]
+    fn ik_solution_reproduces_the_target_and_tangent_matches_fd() {
+        let m = model();
+        let mut d = Data::new(&m);
+        let plane = Plane::new(Vector3::z(), 0.05).unwrap();
+        for (x, y, p) in [(0.55, 0.0, 1.0), (0.53, 0.03, 1.0), (0.45, -0.1, 0.8), (0.6, 0.15, 1.2)] {
+            let mut q = [0.0, -0.5, 1.6, -0.1];
+            solve(&m, &mut d, &plane, [x, y, p], &mut q).unwrap();
+            forward_kinematics(&m, &mut d, &q);
+            let t = d.tool_position;
+            let a = d.tool_rotation.column(0).into_owned();
+            assert!((t.x - x).abs() < 1e-10 && (t.y - y).abs() < 1e-10 && (t.z - 0.05).abs() < 1e-10);
+            assert!(((-a.z).asin() - p).abs() < 1e-10);
+            // tangent for a unit move along +y
+            let mut dq = [0.0; 4];
+            assert!(tangent(&m, &mut d, &plane, &q, [0.0, 1.0], &mut dq));
+            let h = 1e-6;
+            let (mut qa, mut qb) = (q, q);
+            solve(&m, &mut d, &plane, [x, y - h, p], &mut qa).unwrap();
+            solve(&m, &mut d, &plane, [x, y + h, p], &mut qb).unwrap();
+            for i in 0..4 {
+                let fd = (qb[i] - qa[i]) / (2.0 * h);
+                assert!((fd - dq[i]).abs() < 1e-5 * (1.0 + fd.abs()), "joint {i}: fd {fd} vs {}", dq[i]);
+            }
+        }
+        // unreachable target
+        let mut q = [0.0, -0.5, 1.6, -0.1];
+        assert!(solve(&m, &mut d, &plane, [2.0, 0.0, 1.0], &mut q).is_err());
+    }
+}

@@ -303,3 +303,69 @@ mod tests {
         assert_eq!(r.lambda_d, 10.0);
     }
 }
+
+#[cfg(test)]
+mod path_tests {
+    use super::*;
+    use arm::forward_kinematics;
+
+    /// Circle and polyline references: q1d' equals the time derivative of q1d (finite
+    /// differences), and the tool, with q2 from the constraint, follows the path.
+    #[test]
+    fn circle_and_polyline_references_are_consistent() {
+        let m = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf"), "tool0").unwrap();
+        let mut d = Data::new(&m);
+        let plane = Plane::new(nalgebra::Vector3::z(), 0.05).unwrap();
+        let q0 = [0.0, -0.525, 1.653, -0.128];
+        let q1_idx = [0usize, 2, 3];
+        let circle = Setpoint {
+            lambda_d: 10.0,
+            target: Target::Circle { cx: 0.5, cy: 0.0, radius: 0.03, period_s: 2.0, start_angle: 0.0, pitch: 1.0 },
+            ramp_time: 0.5,
+        };
+        let poly = Setpoint::polyline(10.0, &[[0.53, 0.0], [0.5, 0.05], [0.47, 0.0]], 0.05, 1.0, 0.5);
+        for sp in [circle, poly] {
+            let mut p = Plan::hold(3, &[q0[0], q0[2], q0[3]], 0.0);
+            let mut now = Reference::default();
+            p.eval(0.0, &mut now);
+            p.replan(&sp, 0.0, &now, &q0, &q1_idx, Some((&m, &mut d)), &plane).unwrap();
+            let (mut a, mut b, mut r) = (Reference::default(), Reference::default(), Reference::default());
+            let h = 1e-6;
+            let mut t = 0.013;
+            while t < 4.0 {
+                p.eval(t - h, &mut a);
+                p.eval(t + h, &mut b);
+                p.eval(t, &mut r);
+                for c in 0..3 {
+                    let fd = (b.q1d[c] - a.q1d[c]) / (2.0 * h);
+                    assert!((fd - r.q1d_dot[c]).abs() < 1e-4 * (1.0 + fd.abs()), "t {t} c {c}: fd {fd} vs {}", r.q1d_dot[c]);
+                }
+                t += 0.0917;
+            }
+            // after the lead-in, the tool (q2 from the plane) is on the path
+            p.eval(1.3, &mut r);
+            let mut q = [r.q1d[0], q0[1], r.q1d[1], r.q1d[2]];
+            for _ in 0..50 {
+                arm::compute_tool_jacobian(&m, &mut d, &q);
+                let phi = d.tool_position.z - 0.05;
+                q[1] -= phi / d.tool_jacobian[(2, 1)];
+            }
+            forward_kinematics(&m, &mut d, &q);
+            let tp = d.tool_position;
+            match sp.target {
+                Target::Circle { cx, cy, radius, .. } => {
+                    let rr = ((tp.x - cx).powi(2) + (tp.y - cy).powi(2)).sqrt();
+                    assert!((rr - radius).abs() < 1e-6, "radius {rr}");
+                }
+                _ => {
+                    // on one of the two segments
+                    let on = |a: [f64; 2], b: [f64; 2]| {
+                        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                        ((tp.x - a[0]) * dy - (tp.y - a[1]) * dx).abs() / (dx * dx + dy * dy).sqrt() < 1e-6
+                    };
+                    assert!(on([0.53, 0.0], [0.5, 0.05]) || on([0.5, 0.05], [0.47, 0.0]), "{tp:?}");
+                }
+            }
+        }
+    }
+}
