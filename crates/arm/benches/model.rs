@@ -58,6 +58,13 @@ fn bench_arm(c: &mut Criterion) {
             black_box(r.c_lambda_qd1[0] + r.z[(0, 0)]);
         })
     });
+    g.bench_function("coriolis_matrix+c_lambda", |b| {
+        b.iter(|| {
+            compute_coriolis_matrix(&model, &mut d, black_box(&Q), black_box(&V));
+            compute_c_lambda(&d, &plane, &part, &mut r);
+            black_box(r.c_lambda[(0, 0)]);
+        })
+    });
     g.finish();
 }
 

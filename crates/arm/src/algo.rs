@@ -344,6 +344,102 @@ pub fn compute_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d 
     &data.gravity_torque
 }
 
+#[inline(always)]
+fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// Coriolis matrix C(q,v) (Christoffel-consistent: Ṁ − 2C skew-symmetric, C v = C(q,v)v of
+/// [`compute_all_terms`]) into `data.coriolis`, and the tool Jacobian derivative J'(q,v) into
+/// `data.tool_jacobian_dot`. Also recomputes body poses and velocities. Allocation-free.
+///
+/// World-frame form of Echeandía & Wensing (2021):
+/// `C = Σ_k J_kᵀ (I_k J'_k + B_k J_k)`, `B_k = ½ (v_k×* I_k − I_k v_k× + (I_k v_k)×̄*)`, with
+/// J_k the spatial Jacobian of body k (columns S_j, j ≤ k), J'_k its columns v_j × S_j, and
+/// `(f×̄*) u = u ×* f`. For a serial chain, `C_ij = S_iᵀ (Ic_l S'_j + Bc_l S_j)`, l = max(i, j),
+/// with composite sums Ic_l = Σ_{k≥l} I_k and Bc_l = Σ_{k≥l} B_k.
+pub fn compute_coriolis_matrix(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) {
+    if !sizes_ok(model, data, &[q, v]) {
+        data.coriolis.fill(f64::NAN);
+        data.tool_jacobian_dot.fill(f64::NAN);
+        return;
+    }
+    let n = model.nv();
+    fk_bodies(model, data, q);
+    tool_pose(model, data);
+    tool_jac(model, data);
+    world_inertias(model, data);
+    composite(data, n);
+    rnea_forward(model, data, v, None, Vector3::zeros());
+    // B_k as 6×6 (rows/cols: angular, linear) and its composite sums.
+    let mut acc = nalgebra::Matrix6::zeros();
+    for k in (1..=n).rev() {
+        let (w, vo) = (data.v_ang[k], data.v_lin[k]);
+        let (m, h, io) = (data.in_m[k], data.in_h[k], data.in_i[k]);
+        let mut i6 = nalgebra::Matrix6::zeros();
+        i6.fixed_view_mut::<3, 3>(0, 0).copy_from(&io);
+        i6.fixed_view_mut::<3, 3>(0, 3).copy_from(&skew(&h));
+        i6.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-skew(&h)));
+        i6.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * m));
+        let (sw, sv) = (skew(&w), skew(&vo));
+        let mut xf = nalgebra::Matrix6::zeros(); // v ×*
+        xf.fixed_view_mut::<3, 3>(0, 0).copy_from(&sw);
+        xf.fixed_view_mut::<3, 3>(0, 3).copy_from(&sv);
+        xf.fixed_view_mut::<3, 3>(3, 3).copy_from(&sw);
+        let mut xm = nalgebra::Matrix6::zeros(); // v ×
+        xm.fixed_view_mut::<3, 3>(0, 0).copy_from(&sw);
+        xm.fixed_view_mut::<3, 3>(3, 0).copy_from(&sv);
+        xm.fixed_view_mut::<3, 3>(3, 3).copy_from(&sw);
+        let fa = io * w + h.cross(&vo);
+        let fl = vo * m - h.cross(&w);
+        let mut xbar = nalgebra::Matrix6::zeros(); // (I v) ×̄*
+        xbar.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-skew(&fa)));
+        xbar.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&fl)));
+        xbar.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-skew(&fl)));
+        acc += (xf * i6 - i6 * xm + xbar) * 0.5;
+        data.cc_b[k] = acc;
+    }
+    for j in 1..=n {
+        let (w, vo) = (data.v_ang[j], data.v_lin[j]);
+        let (sw, sv) = (data.s_ang[j], data.s_lin[j]);
+        // S'_j = v_j × S_j
+        let dw = w.cross(&sw);
+        let dv = w.cross(&sv) + vo.cross(&sw);
+        let s6 = nalgebra::Vector6::new(sw.x, sw.y, sw.z, sv.x, sv.y, sv.z);
+        for i in 1..=n {
+            let l = i.max(j);
+            let fa = data.cc_i[l] * dw + data.cc_h[l].cross(&dv);
+            let fl = dv * data.cc_m[l] - data.cc_h[l].cross(&dw);
+            let b = data.cc_b[l] * s6;
+            let (si_w, si_v) = (data.s_ang[i], data.s_lin[i]);
+            data.coriolis[(i - 1, j - 1)] = si_w.dot(&(fa + b.fixed_rows::<3>(0))) + si_v.dot(&(fl + b.fixed_rows::<3>(3)));
+        }
+    }
+    // Tool J'(q,v): d/dt (s_lin + s_ang × p) = S'_lin + S'_ang × p + s_ang × ṗ.
+    let p = data.tool_position;
+    let nb = model.tool.body;
+    let pdot = data.v_lin[nb] + data.v_ang[nb].cross(&p);
+    for j in 0..n {
+        let i = j + 1;
+        let mut col = data.tool_jacobian_dot.column_mut(j);
+        if i <= nb {
+            let (w, vo) = (data.v_ang[i], data.v_lin[i]);
+            let (sw, sv) = (data.s_ang[i], data.s_lin[i]);
+            let dw = w.cross(&sw);
+            let dv = w.cross(&sv) + vo.cross(&sw);
+            let l = dv + dw.cross(&p) + sw.cross(&pdot);
+            col[0] = l.x;
+            col[1] = l.y;
+            col[2] = l.z;
+            col[3] = dw.x;
+            col[4] = dw.y;
+            col[5] = dw.z;
+        } else {
+            col.fill(0.0);
+        }
+    }
+}
+
 /// World pose (position, `world_R_link`) of any link, from the body poses of the last
 /// kinematic evaluation on `data`.
 pub fn link_pose(model: &Model, data: &Data, link: LinkId) -> (Vector3<f64>, Matrix3<f64>) {

@@ -257,6 +257,11 @@ pub struct Reduced {
     pub c_star_qd1: DVector<f64>,
     /// g* = Hᵀ g (n−m).
     pub g_star: DVector<f64>,
+    /// The matrix Cλ = M H' + C H (n×(n−m)), written only by [`compute_c_lambda`]
+    /// (Cλ q1' = [`Reduced::c_lambda_qd1`] for v tangent to the plane).
+    pub c_lambda: DMatrix<f64>,
+    /// H' (n×(n−m)), written only by [`compute_c_lambda`].
+    pub h_dot: DMatrix<f64>,
     /// q1' = v on the q1 rows (n−m).
     pub qd1: DVector<f64>,
     /// J2 = ∂Φ/∂q2 (m = 1).
@@ -285,6 +290,8 @@ impl Reduced {
             c_star_qd1: DVector::zeros(k),
             g_star: DVector::zeros(k),
             qd1: DVector::zeros(k),
+            c_lambda: DMatrix::zeros(n, k),
+            h_dot: DMatrix::zeros(n, k),
             j2: 0.0,
             minv_jt: DVector::zeros(n),
             j_minv_jt: 0.0,
@@ -465,5 +472,41 @@ fn cholesky_solve(l: &DMatrix<f64>, b: &mut DVector<f64>) {
             s -= l[(k, i)] * b[k];
         }
         b[i] = s / l[(i, i)];
+    }
+}
+
+/// The matrix Cλ = M H' + C(q,q') H (ALGORITHM.md §3, eq. 15) into `out.c_lambda` (and H' into
+/// `out.h_dot`), from `data` after [`crate::compute_all_terms`] **and**
+/// [`crate::compute_coriolis_matrix`] at the same (q, v), and `out` after [`compute_reduced`].
+/// C is the Christoffel-consistent Coriolis matrix; H' has the q2 row
+/// `−d/dt(J2⁻¹J1) = −(J1' − J2⁻¹J1 J2')/J2`, with J' = nᵀ J_tool'(q,v). Allocation-free.
+pub fn compute_c_lambda(data: &Data, plane: &Plane, partition: &Partition, out: &mut Reduced) {
+    let n = out.h.nrows();
+    let k = out.h.ncols();
+    if data.coriolis.nrows() != n || partition.q1.len() != k || out.m != 1 {
+        out.c_lambda.fill(f64::NAN);
+        out.h_dot.fill(f64::NAN);
+        return;
+    }
+    let i2 = partition.q2[0];
+    let nrm = &plane.normal;
+    let jd = |j: usize| {
+        let c = data.tool_jacobian_dot.column(j);
+        nrm.x * c[0] + nrm.y * c[1] + nrm.z * c[2]
+    };
+    let jd2 = jd(i2);
+    out.h_dot.fill(0.0);
+    for (c, &i1) in partition.q1.iter().enumerate() {
+        out.h_dot[(i2, c)] = (-jd(i1) - out.h[(i2, c)] * jd2) / out.j2;
+    }
+    let m = &data.mass_matrix;
+    for c in 0..k {
+        for r in 0..n {
+            let mut acc = m[(r, i2)] * out.h_dot[(i2, c)];
+            for t in 0..n {
+                acc += data.coriolis[(r, t)] * out.h[(t, c)];
+            }
+            out.c_lambda[(r, c)] = acc;
+        }
     }
 }

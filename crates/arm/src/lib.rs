@@ -25,7 +25,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 pub mod constraint;
 pub use constraint::{
-    compute_reduced, ConstraintError, Partition, Plane, PlaneTerms, Reduced,
+    compute_c_lambda, compute_reduced, ConstraintError, Partition, Plane, PlaneTerms, Reduced,
 };
 
 /// Errors while building a [`Model`] from URDF.
@@ -314,6 +314,12 @@ pub struct Data {
     /// J'(q,q')·q', same row layout as [`Data::tool_jacobian`]: the classical acceleration of
     /// the tool origin (rows 0..3) and the angular acceleration (rows 3..6) at q'' = 0.
     pub tool_drift: Vector6<f64>,
+    /// Christoffel-consistent Coriolis matrix C(q,q') (n×n, Ṁ − 2C skew-symmetric,
+    /// C q' = bias − g), written only by [`compute_coriolis_matrix`].
+    pub coriolis: DMatrix<f64>,
+    /// J'(q,q') of the tool (6×n, rows as [`Data::tool_jacobian`]), written only by
+    /// [`compute_coriolis_matrix`]; `tool_jacobian_dot · q' = tool_drift`.
+    pub tool_jacobian_dot: DMatrix<f64>,
     // --- private scratch (one entry per moving body, index 0 = base) ---
     pub(crate) nv: usize,
     pub(crate) rot: Vec<Matrix3<f64>>,
@@ -340,6 +346,8 @@ pub struct Data {
     pub(crate) cc_m: Vec<f64>,
     pub(crate) cc_h: Vec<Vector3<f64>>,
     pub(crate) cc_i: Vec<Matrix3<f64>>,
+    /// Composite Coriolis operators Σ_{k ≥ i} B_k (6×6), for [`compute_coriolis_matrix`].
+    pub(crate) cc_b: Vec<nalgebra::Matrix6<f64>>,
 }
 
 impl Data {
@@ -375,6 +383,9 @@ impl Data {
             cc_m: vec![0.0; n + 1],
             cc_h: vec![z3; n + 1],
             cc_i: vec![m3; n + 1],
+            cc_b: vec![nalgebra::Matrix6::zeros(); n + 1],
+            coriolis: DMatrix::zeros(n, n),
+            tool_jacobian_dot: DMatrix::zeros(6, n),
         }
     }
 

@@ -123,6 +123,14 @@ fn reduced_identities() {
             };
             let hdot = (hq(eps) - hq(-eps)) / (2.0 * eps);
             assert!((&hdot * qd1 - &e.r.hdot_qd1).amax() < 1e-7 * (1.0 + e.r.hdot_qd1.amax()), "H'q1' {} vs FD {}", &e.r.hdot_qd1, &hdot * qd1);
+            // The matrices H' and Cλ: H' vs FD, Cλ q1' = the product computed without C.
+            let mut d = e.d.clone();
+            let mut r = e.r.clone();
+            arm::compute_coriolis_matrix(&model, &mut d, q, &vt);
+            arm::compute_c_lambda(&d, &plane, &part, &mut r);
+            assert!((&hdot - &r.h_dot).amax() < 1e-7 * (1.0 + r.h_dot.amax()), "H' {} vs FD {}", r.h_dot, hdot);
+            let prod = &r.c_lambda * qd1;
+            assert!((&prod - &e.r.c_lambda_qd1).amax() < 1e-10 * (1.0 + prod.amax()), "Cλ q1' {} vs {}", prod, e.r.c_lambda_qd1);
         }
     }
 }

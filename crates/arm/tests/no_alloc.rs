@@ -69,6 +69,8 @@ fn evaluation_paths_allocate_nothing() {
             compute_all_terms(&model, &mut d, &q, &v);
             plane.terms(&d, &mut t);
             compute_reduced(&model, &d, &t, &part, &v, &mut r);
+            compute_coriolis_matrix(&model, &mut d, &q, &v);
+            compute_c_lambda(&d, &plane, &part, &mut r);
             sink += rnea(&model, &mut d, &q, &v, &a)[0];
             sink += crba(&model, &mut d, &q)[(0, 0)];
             sink += nonlinear_effects(&model, &mut d, &q, &v)[1];

@@ -378,3 +378,49 @@ proptest! {
         prop_assert!((t_m - t_b).abs() < 1e-6 * (1.0 + t_m), "½vᵀMv = {} vs Σ body energies {}", t_m, t_b);
     }
 }
+
+/// The Coriolis matrix: C v = bias − g, Ṁ − 2C skew-symmetric (Ṁ by finite differences along
+/// v), and the tool J' against finite differences; random chains.
+fn check_coriolis(model: &Model, q: &[f64], v: &[f64]) -> Result<(), TestCaseError> {
+    let n = model.nv();
+    let mut d = Data::new(model);
+    compute_all_terms(model, &mut d, q, v);
+    let cv = &d.bias - &d.gravity_torque;
+    let drift = d.tool_drift;
+    arm::compute_coriolis_matrix(model, &mut d, q, v);
+    let c = d.coriolis.clone();
+    let scale = 1.0 + c.amax();
+    prop_assert!((&c * dv(v) - &cv).amax() < 1e-10 * scale, "C v {} vs bias − g {}", &c * dv(v), cv);
+    prop_assert!((&d.tool_jacobian_dot * dv(v) - drift).amax() < 1e-10 * (1.0 + drift.amax()));
+    let jdot = d.tool_jacobian_dot.clone();
+    let eps = 1e-6;
+    let qp: Vec<f64> = (0..n).map(|i| q[i] + eps * v[i]).collect();
+    let qm: Vec<f64> = (0..n).map(|i| q[i] - eps * v[i]).collect();
+    let mp = crba(model, &mut d, &qp).clone();
+    let mm = crba(model, &mut d, &qm).clone();
+    let mdot = (mp - mm) / (2.0 * eps);
+    let s = &mdot - 2.0 * &c;
+    prop_assert!((&s + s.transpose()).amax() < 1e-6 * scale, "Ṁ − 2C not skew: {}", s);
+    compute_tool_jacobian(model, &mut d, &qp);
+    let jp = d.tool_jacobian.clone();
+    compute_tool_jacobian(model, &mut d, &qm);
+    let fd = (jp - &d.tool_jacobian) / (2.0 * eps);
+    prop_assert!((fd - jdot).amax() < 1e-6, "J' vs FD");
+    Ok(())
+}
+
+#[test]
+fn coriolis_matrix_shipped_arm() {
+    let model = shipped_arm();
+    check_coriolis(&model, &[0.4, -0.7, 1.1, -0.5], &[1.0, 0.8, -1.2, 2.0]).unwrap();
+    check_coriolis(&model, &[-2.0, 1.5, -2.2, 2.0], &[-1.5, 1.9, 2.4, -2.9]).unwrap();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, .. ProptestConfig::default() })]
+    #[test]
+    fn coriolis_matrix_random_chains((spec, (q, v, _a)) in chain_spec().prop_flat_map(|s| { let n = s.n_moving(); (Just(s), state(n)) })) {
+        let model = Model::from_urdf_str(&spec.to_urdf(), &spec.tip()).unwrap();
+        check_coriolis(&model, &q, &v)?;
+    }
+}
