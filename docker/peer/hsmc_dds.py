@@ -161,4 +161,4 @@ class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::Controlle
 # ControllerState.phase (msg/msg/ControllerState.msg). Peers go by phase_name so
 # that a renumbering does not silently change their meaning.
 PHASE_NAMES = {0: "waiting", 1: "reaching", 2: "sliding", 3: "stale"}
-RUNNING_PHASES = ("reaching", "sliding")
+RUNNING_PHASES = ("reaching", "sliding", "running")

@@ -12,7 +12,8 @@
 # Environment: HSMC_TEST_MODE=realtime|lockstep (default realtime, as `compose up` runs),
 #   HSMC_TEST_FORCE (new force setpoint, default 15 N), HSMC_TEST_REQUIRE_SAFE=1 (fail,
 #   instead of warn, when the controller shows no safe state with the sim stopped),
-#   HSMC_TEST_REARM_TOPIC (std_msgs/Empty topic to re-arm after recovery, if needed),
+#   HSMC_TEST_REARM_TOPIC (std_msgs/Empty topic that re-arms the controller when fresh data
+#   are back and it is still in its safe state; default /hybrid_smc/rearm, empty = never),
 #   HSMC_TEST_COMPOSE_EXTRA (more compose override files), HSMC_SIM_ARGS /
 #   HSMC_CONTROLLER_ARGS (extra ROS arguments, see docker/compose.yaml).
 set -uo pipefail
@@ -37,7 +38,7 @@ else
 fi
 
 FORCE1=${HSMC_TEST_FORCE:-15.0}
-REARM_TOPIC=${HSMC_TEST_REARM_TOPIC:-}
+REARM_TOPIC=${HSMC_TEST_REARM_TOPIC-/hybrid_smc/rearm}   # empty: never re-arm
 id=$$
 export COMPOSE_PROJECT_NAME=hsmctest$id
 export HSMC_BRIDGE=hsmc$((id % 100000000))        # Linux: at most 15 characters

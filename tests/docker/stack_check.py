@@ -188,26 +188,30 @@ def phase_safe(p, a):
 
 def phase_recover(p, a):
     t0 = time.monotonic()
-    rearmed = [False]
+    rearms = [0, 0.0]  # requests sent, time of the last one
 
     def ok():
         st = p.state.sample
-        if a.rearm_topic and not rearmed[0] and st is not None and not running(st) and p.wrench.age() < 0.5:
-            # fresh data again but still in a safe state: re-arm explicitly (never a silent resume)
+        now = time.monotonic()
+        if (a.rearm_topic and st is not None and not running(st) and p.wrench.age() < 0.5
+                and now - rearms[1] > 2.0):
+            # fresh data again but still in a safe state: re-arm explicitly (never a
+            # silent resume), again every 2 s while refused
             w = p.writer(a.rearm_topic, m.Empty)
             if w.get_publication_matched_status().current_count > 0:
                 w.write(m.Empty())
-                rearmed[0] = True
-                say(f"fresh data, phase {st.phase_name}: published {a.rearm_topic}")
+                rearms[0] += 1
+                say(f"fresh data, phase {st.phase_name}: published {a.rearm_topic} (#{rearms[0]})")
+            rearms[1] = now
         return converged_with_wrench(p, conv, a.force, a.wrench_tol)
 
     conv = Convergence(hold=a.hold, target=a.force)
     if not wait_for(p, ok, a.timeout, "recovery"):
-        done(1, error="no recovery", last=fmt_state(p.state.sample), rearm_sent=rearmed[0],
+        done(1, error="no recovery", last=fmt_state(p.state.sample), rearm_sent=rearms[0],
              wrench_age_s=None if p.wrench.t is None else round(p.wrench.age(), 2))
     st = p.state.sample
     say(f"recovered: {fmt_state(st)}, |F| {wrench_force(p.wrench.sample):.3f} N")
-    done(0, recovered_s=round(time.monotonic() - t0, 2), rearm_sent=rearmed[0], lambda_=st.lambda_,
+    done(0, recovered_s=round(time.monotonic() - t0, 2), rearm_sent=rearms[0], lambda_=st.lambda_,
          wrench_F=wrench_force(p.wrench.sample))
 
 
