@@ -52,7 +52,7 @@ fn fk_bodies(model: &Model, data: &mut Data, q: &[f64]) {
     for (k, b) in model.bodies.iter().enumerate() {
         let i = k + 1;
         let rp = data.rot[k];
-        let a = rp * b.rot;
+        let a = if b.rot_is_identity { rp } else { rp * b.rot };
         let mut p = data.pos[k] + rp * b.trans;
         let aw = a * b.axis;
         match b.kind {

@@ -138,7 +138,7 @@ pub(crate) fn build(robot: &Robot, tool_frame: &str) -> Result<Model, ModelError
                     return Err(ModelError::BadAxis(joint.name.clone()));
                 }
                 let kind = if joint.joint_type == JointType::Prismatic { JointKind::Prismatic } else { JointKind::Revolute };
-                bodies.push(Body { rot, trans, axis: axis / norm, kind, inertia: child_inertia });
+                bodies.push(Body { rot, rot_is_identity: rot == Matrix3::identity(), trans, axis: axis / norm, kind, inertia: child_inertia });
                 body_link.push(c);
                 joint_names.push(joint.name.clone());
                 let l = &joint.limit;

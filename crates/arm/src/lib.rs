@@ -125,6 +125,8 @@ impl Inertia {
 pub(crate) struct Body {
     /// Rotation parent-body frame → joint frame (before the joint motion).
     pub(crate) rot: Matrix3<f64>,
+    /// `rot` is exactly the identity (skip the product in FK).
+    pub(crate) rot_is_identity: bool,
     /// Joint-frame origin in the parent body frame.
     pub(crate) trans: Vector3<f64>,
     /// Unit joint axis in the joint (= body) frame.
