@@ -7,9 +7,11 @@
 #   docker compose -f docker/compose.yaml --profile ros2 run --rm ros2 \
 #       ros2 topic pub --once /hybrid_smc/force_setpoint std_msgs/msg/Float64 "{data: 15.0}"
 #
-# Environment: ROS_DOMAIN_ID (default 0), HSMC_SCENARIO (a file name in
-# config/scenarios/ without .yaml, default paper), HSMC_CONFIG_DIR (the directory
-# mounted at /opt/hybrid-smc/config, default ../config), RUST_LOG, HSMC_TAG (image tag).
+# Environment: ROS_DOMAIN_ID (default 0); the scenario = the nodes' parameter files
+# HSMC_SIM_PARAMS / HSMC_CONTROLLER_PARAMS (default config/sim.yaml, config/controller.yaml:
+# the paper scenario); HSMC_SIM_ARGS / HSMC_CONTROLLER_ARGS (extra ROS arguments);
+# HSMC_CONFIG_DIR (mounted at /opt/hybrid-smc/config, default ../config); HSMC_DEMO_FORCE;
+# RUST_LOG; HSMC_TAG (image tag). See docker/README.md.
 # Offline (no registry): docker/build-offline.sh, then add -f docker/compose.offline.yaml.
 # Needs docker compose v2, or docker-compose >= 1.28 (profiles).
 
@@ -22,6 +24,7 @@ x-node: &node
   environment:
     ROS_DOMAIN_ID: ${ROS_DOMAIN_ID:-0}
     RUST_LOG: ${RUST_LOG:-info,rustdds=error,ros2_client=warn}
+    NO_COLOR: "1"
   volumes:
     # the image carries the config at /opt/hybrid-smc/config; this mount overrides it
     - ${HSMC_CONFIG_DIR:-../config}:/opt/hybrid-smc/config:ro

@@ -109,12 +109,24 @@ def diag_summary(d):
     return lvl, "; ".join(f"{s.name}: {s.message}" for s in d.status)
 
 
-class Convergence:
-    """Converged = phase reaching/sliding, max|s1_i| < s1_tol and |λ − λd| < max(rel·λd, abs_n)
-    (issue 3's settle criteria), continuously for `hold` seconds (wall clock)."""
+def position_error(st):
+    """|tool − setpoint| on the plane (x, y), m; None when the setpoint is NaN (joint space)."""
+    sp, tp = st.position_setpoint, st.tool_position
+    if not (math.isfinite(sp.x) and math.isfinite(sp.y)):
+        return None
+    return math.hypot(tp.x - sp.x, tp.y - sp.y)
 
-    def __init__(self, s1_tol=1e-2, rel=0.05, abs_n=0.5, hold=1.0, target=None):
-        self.s1_tol, self.rel, self.abs_n, self.hold, self.target = s1_tol, rel, abs_n, hold, target
+
+class Convergence:
+    """Converged = phase reaching/sliding, |λ − λd| < max(rel·λd, abs_n) (issue 3's force
+    band), the tool within pos_tol of the position setpoint (when there is one) and
+    max|s1_i| < s1_tol, all continuously for `hold` seconds (wall clock). s1_tol is looser
+    than issue 3's 1e-2 settle bound: in real time on a loaded machine, sensor noise lifts
+    max|s1| just over 1e-2 now and then while force and position stay put."""
+
+    def __init__(self, s1_tol=5e-2, rel=0.05, abs_n=0.5, pos_tol=0.01, hold=1.0, target=None):
+        self.s1_tol, self.rel, self.abs_n, self.pos_tol = s1_tol, rel, abs_n, pos_tol
+        self.hold, self.target = hold, target
         self.since = None
 
     def force_tol(self, ld):
@@ -124,8 +136,10 @@ class Convergence:
         ld = st.lambda_d if self.target is None else self.target
         if self.target is not None and abs(st.lambda_d - self.target) > 1e-6 * max(1.0, abs(self.target)):
             return False  # the controller has not taken the new setpoint (yet)
+        pe = position_error(st)
         return (running(st) and s1_max(st) < self.s1_tol
-                and abs(st.lambda_ - ld) < self.force_tol(ld))
+                and abs(st.lambda_ - ld) < self.force_tol(ld)
+                and (pe is None or pe < self.pos_tol))
 
     def update(self, st, now=None):
         now = time.monotonic() if now is None else now

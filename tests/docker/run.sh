@@ -128,7 +128,7 @@ t2=$(date +%s)
 safe_out=$LOGDIR/peer-safe.log
 rm -f "$safe_out.rc"
 ( TO=80 dc --profile peer run --rm -T --no-deps -v "$ROOT/tests/docker:/tests:ro" peer \
-    python3 /tests/stack_check.py safe --timeout 30 > "$safe_out" 2>&1; echo $? > "$safe_out.rc" ) &
+    python3 /tests/stack_check.py safe --timeout 10 > "$safe_out" 2>&1; echo $? > "$safe_out.rc" ) &
 safe_pid=$!
 for _ in $(seq 1 120); do grep -q '^READY' "$safe_out" 2>/dev/null && break; [ -e "$safe_out.rc" ] && break; sleep 0.5; done
 grep -q '^READY' "$safe_out" 2>/dev/null || { sed 's/^/   | /' "$safe_out"; fail "peer not ready before the stop"; }

@@ -17,7 +17,7 @@ import math
 import sys
 import time
 
-from hsmc_peer import Convergence, Peer, diag_summary, running, s1_max, wrench_force
+from hsmc_peer import Convergence, Peer, diag_summary, position_error, running, s1_max, wrench_force
 import hsmc_dds as m
 
 FINDINGS = {}
@@ -37,8 +37,9 @@ def done(code, **kw):
 def fmt_state(st):
     if st is None:
         return "no state"
+    pe = position_error(st)
     return (f"phase {st.phase}/{st.phase_name} lambda {st.lambda_:.3f} lambda_d {st.lambda_d:.3f} "
-            f"max|s1| {s1_max(st):.2e} steps {st.steps}")
+            f"max|s1| {s1_max(st):.2e} |p-pd| {'n/a' if pe is None else f'{pe * 1e3:.1f} mm'} steps {st.steps}")
 
 
 def wait_for(p, pred, timeout, label, every=2.0):
@@ -83,7 +84,7 @@ def phase_converge(p, a):
         done(1, error="no convergence at the initial setpoint", last=fmt_state(p.state.sample))
     st = p.state.sample
     FINDINGS["initial"] = {"s": round(time.monotonic() - t0, 2), "lambda": st.lambda_, "lambda_d": st.lambda_d,
-                           "wrench_F": wrench_force(p.wrench.sample)}
+                           "wrench_F": wrench_force(p.wrench.sample), "pos_err_m": position_error(st)}
     say(f"converged at the initial setpoint: {fmt_state(st)}")
     n = p.publish_force(a.force)
     if n == 0:
@@ -111,7 +112,7 @@ def phase_converge(p, a):
              wrench_F=wrench_force(p.wrench.sample) if p.wrench.sample else None)
     st, w = p.state.sample, p.wrench.sample
     FINDINGS["new_setpoint"] = {"s": round(time.monotonic() - t1, 2), "lambda": st.lambda_,
-                                "lambda_d": st.lambda_d, "wrench_F": wrench_force(w)}
+                                "lambda_d": st.lambda_d, "wrench_F": wrench_force(w), "pos_err_m": position_error(st)}
     say(f"converged at {a.force} N: {fmt_state(st)}, |F| {wrench_force(w):.3f} N")
     done(0)
 
@@ -165,12 +166,14 @@ def phase_safe(p, a):
     # reaction measured from the last wrench sample that arrived
     reaction = None if how is None or p.wrench.t is None else time.monotonic() - p.wrench.t
     # observe a little longer: does the controller keep publishing while safe?
-    c0 = p.state.count
-    end = time.monotonic() + 2.0
+    c0, d0 = p.state.count, p.diag.count
+    end = time.monotonic() + 2.5
     while time.monotonic() < end:
         p.poll(on_diag=on_diag, on_state=on_state, on_cmd=on_cmd)
         time.sleep(0.02)
-    alive = p.state.count > c0 or p.diag.age() < 3.0
+    alive = p.state.count > c0 or p.diag.count > d0
+    seen["state_msgs_last_2.5s"] = p.state.count - c0
+    seen["diag_msgs_last_2.5s"] = p.diag.count - d0
     out = {k: sorted(v) if isinstance(v, set) else v for k, v in seen.items()}
     st = p.state.sample
     out.update(controller_publishing=alive, last=fmt_state(st), sim_stopped=stopped[0],
@@ -207,8 +210,13 @@ def phase_recover(p, a):
 
     conv = Convergence(hold=a.hold, target=a.force)
     if not wait_for(p, ok, a.timeout, "recovery"):
+        lvl, msg = diag_summary(p.diag.sample)
         done(1, error="no recovery", last=fmt_state(p.state.sample), rearm_sent=rearms[0],
-             wrench_age_s=None if p.wrench.t is None else round(p.wrench.age(), 2))
+             state_age_s=None if p.state.t is None else round(p.state.age(), 2),
+             wrench_age_s=None if p.wrench.t is None else round(p.wrench.age(), 2),
+             diagnostics=None if lvl is None else f"level {lvl}: {msg[:300]}",
+             diagnostics_values=None if p.diag.sample is None else
+             {kv.key: kv.value for st in p.diag.sample.status for kv in st.values[:40]})
     st = p.state.sample
     say(f"recovered: {fmt_state(st)}, |F| {wrench_force(p.wrench.sample):.3f} N")
     done(0, recovered_s=round(time.monotonic() - t0, 2), rearm_sent=rearms[0], lambda_=st.lambda_,
