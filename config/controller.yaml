@@ -13,27 +13,27 @@ hybrid_smc_controller:
       offset: 0.05                  # table top z = 0.05 m
     mode: uncertain_j               # paper §4.1: only sign(J2) known
     law: second_order               # Algorithm 1 on s1
-    start: gravity_hold
+    start: measured_effort         # from the simulator's holding torque (sim preload)
     q2_joint: shoulder              # J2 ≈ -0.5 m over the task
     gains:
       c: [8.0, 8.0, 8.0]            # s1 = e1' + c e1, q1 = [base_yaw, elbow, wrist_pitch]
-      wm: [20.0, 20.0, 2.0]         # N·m/s
+      wm: [60.0, 30.0, 5.0]         # N·m/s
       alpha: [1.5, 1.5, 1.5]
       beta: [0.5, 0.5, 0.5]
       noise_guard: [0.0, 0.0, 0.0]
-      k2: 40.0                      # N·m/s
+      k2: 30.0                      # N·m/s
       sign_j2: -1.0
     limits:
       tau_max: [80.0, 120.0, 60.0, 15.0]            # URDF effort limits, N·m
-      tau_rate_max: [2000.0, 2000.0, 2000.0, 500.0]  # N·m/s
+      tau_rate_max: [10000.0, 10000.0, 10000.0, 10000.0]  # N·m/s
       force_min: 0.0                # accepted force setpoints, N
       force_max: 60.0
       workspace: [0.2, 0.8, -0.4, 0.4]  # accepted tool targets [x_min, x_max, y_min, y_max], m
       ramp_time_min: 0.0
     setpoint:
       force: 10.0                   # λd at start, N
-      ramp_time: 0.2                # s, for setpoints that give none
-      initial_tool: [0.50, 0.10, 1.0]   # x, y (m), pitch (rad); [] = hold the start posture
+      ramp_time: 0.3                # s, for setpoints that give none
+      initial_tool: [0.53, 0.03, 1.0]   # x, y (m), pitch (rad); [] = hold the start posture
       keep_pitch: false
       pitch: 1.0                    # pitch of position setpoints (rad)
     wrench:

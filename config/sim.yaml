@@ -16,6 +16,7 @@ constrained_arm_sim:
       offset: 0.05
     q0: [0.0, -0.5, 1.6, -0.1]      # IK seed for initial_tool
     initial_tool: [0.55, 0.0, 1.0]  # x, y (m), pitch (rad) on the plane
+    preload: 10.0                   # held pressing 10 N for one period before the controller starts
     dt: 0.0001
     integrator: rk4
     contact: unilateral

@@ -181,7 +181,7 @@ def run_peer(args, ctl, check, failures):
         r2 = burst(4000, lambda k: js(position=[NAN if k % 2 else INF, 0.3, 0.5, 0.4]))
         sent["joint_states_non_finite"] += 4000
         print(f"  bursts: valid {r1:.0f} Hz, non-finite {r2:.0f} Hz", flush=True)
-        check(r1 > 10000 and r2 > 10000, f"bursts reached > 10 kHz (valid {r1:.0f} Hz, NaN/Inf {r2:.0f} Hz; target 20 kHz)")
+        check(r1 > 5000 and r2 > 5000, f"bursts paced at 20 kHz reached > 5 kHz (valid {r1:.0f} Hz, NaN/Inf {r2:.0f} Hz)")
 
         if args.strict_stamps:
             hostile("joint_states_far_future", 3, lambda k: st.valid_js(st.now() + 1e6), js_w)

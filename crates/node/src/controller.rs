@@ -50,11 +50,11 @@ param_table! {
     start: String = "start", Str, "gravity_hold", Check::OneOf(&["gravity_hold", "measured_effort"]), false, "Initial torque of the integrators (bumpless start)";
     q2_joint: String = "q2_joint", Str, "shoulder", Check::Any, false, "Joint used as q2 (force channel, |J2| away from 0); empty = the last joint";
     c: Vec<f64> = "gains.c", DoubleArray, "[8.0, 8.0, 8.0]", Check::Range(0.0, 1e4), true, "c of s1 = e1' + c·e1 (1/s), one per q1 joint";
-    wm: Vec<f64> = "gains.wm", DoubleArray, "[20.0, 20.0, 2.0]", Check::Range(0.0, 1e6), true, "Algorithm 1 amplitude WM (N·m/s) per q1 joint";
+    wm: Vec<f64> = "gains.wm", DoubleArray, "[60.0, 30.0, 5.0]", Check::Range(0.0, 1e6), true, "Algorithm 1 amplitude WM (N·m/s) per q1 joint";
     alpha: Vec<f64> = "gains.alpha", DoubleArray, "[1.5, 1.5, 1.5]", Check::Range(1.0, 100.0), true, "Algorithm 1 α > 1 per q1 joint";
     beta: Vec<f64> = "gains.beta", DoubleArray, "[0.5, 0.5, 0.5]", Check::Range(0.5, 1.0), true, "Anticipation β ∈ [0.5, 1) per q1 joint";
     noise_guard: Vec<f64> = "gains.noise_guard", DoubleArray, "[]", Check::Range(0.0, 1e3), true, "Singular-point detector minimum excursion per q1 joint (empty = none)";
-    k2: f64 = "gains.k2", Double, "40.0", Check::Above(0.0, 1e6), true, "Force-loop gain K2 (v2 = +K2·sign(J2)·sign(λ−λd))";
+    k2: f64 = "gains.k2", Double, "30.0", Check::Above(0.0, 1e6), true, "Force-loop gain K2 (v2 = +K2·sign(J2)·sign(λ−λd))";
     sign_j2: f64 = "gains.sign_j2", Double, "-1.0", Check::Range(-1.0, 1.0), false, "sign(J2) at the working configurations (+1 or -1)";
     first_order_gain: Vec<f64> = "gains.first_order_gain", DoubleArray, "[]", Check::Range(0.0, 1e5), false, "First-order baseline amplitude per q1 joint (law first_order)";
     tau_max: Vec<f64> = "limits.tau_max", DoubleArray, "[]", Check::Range(0.0, 1e5), true, "Torque limit per joint (N·m); empty = URDF effort limits";
@@ -66,7 +66,7 @@ param_table! {
     contact_threshold: f64 = "contact_threshold", Double, "0.5", Check::Range(0.0, 1e4), false, "λ above this counts as contact (N)";
     sliding_threshold: f64 = "sliding_threshold", Double, "0.01", Check::Above(0.0, 1e3), false, "phase = sliding while max|s1| below this (rad/s)";
     sp_force: f64 = "setpoint.force", Double, "10.0", Check::Range(0.0, 1e4), true, "Initial force setpoint λd (N)";
-    sp_ramp: f64 = "setpoint.ramp_time", Double, "0.2", Check::Range(0.0, 100.0), true, "Default ramp time of a new setpoint (s) (used when a message gives none)";
+    sp_ramp: f64 = "setpoint.ramp_time", Double, "0.3", Check::Range(0.0, 100.0), true, "Default ramp time of a new setpoint (s) (used when a message gives none)";
     sp_pitch: f64 = "setpoint.pitch", Double, "0.0", Check::Range(-3.2, 3.2), true, "Tool pitch ϑ = asin(−n·a) used for position setpoints (rad), when setpoint.keep_pitch is false";
     initial_tool: Vec<f64> = "setpoint.initial_tool", DoubleArray, "[]", Check::Range(-10.0, 10.0), false, "Initial position target [x, y, pitch] on the plane (m, m, rad); empty = hold the joint configuration found at start";
     gravity: Vec<f64> = "gravity", DoubleArray, "[0.0, 0.0, -9.81]", Check::Range(-100.0, 100.0), false, "Gravity of the nominal model (world, m/s²)";

@@ -189,6 +189,7 @@ fn scenario_params(d: &mut DemoArgs) -> Result<(Vec<String>, Vec<String>), Strin
         }
     }
     if let Some(init) = y.get("initial") {
+        p(&mut s, "preload", init.get("preload_n"));
         if let Some(q) = init.get("q") {
             p(&mut s, "q0", Some(q));
         } else if let Some(t) = init.get("tool") {

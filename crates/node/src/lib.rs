@@ -15,9 +15,17 @@ pub use demo::demo_main;
 pub use sim_node::sim_main;
 
 /// tracing to stderr, `RUST_LOG` or info.
+/// RustDDS / ros2-client chatter (size warnings, spurious shutdown errors, the upstream
+/// /clock type clash) is silenced unless `RUST_LOG` names them.
 pub fn init_logging() {
+    const QUIET: &str = "rustdds=error,rustdds::discovery=off,rustdds::network=off,ros2_client=error,ros2_client::node=off";
+    let filter = match std::env::var("RUST_LOG") {
+        Ok(f) if f.contains("rustdds") || f.contains("ros2_client") => f,
+        Ok(f) if !f.is_empty() => format!("{f},{QUIET}"),
+        _ => format!("info,{QUIET}"),
+    };
     let _ = tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,rustdds=error,rustdds::discovery=off,rustdds::network=off,ros2_client=error,ros2_client::node=off".into()))
+        .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
         .with_writer(std::io::stderr)
         .try_init();
 }

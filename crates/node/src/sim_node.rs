@@ -54,6 +54,7 @@ param_table! {
     plane_offset: f64 = "plane.offset", Double, "0.05", Check::Range(-10.0, 10.0), false, "Plane offset d (m): Φ = n·p_tool − d";
     q0: Vec<f64> = "q0", DoubleArray, "[0.0, -0.5, 1.6, -0.1]", Check::Range(-7.0, 7.0), false, "Initial joint positions (rad, URDF order); one joint is adjusted to put the tool on the plane";
     initial_tool: Vec<f64> = "initial_tool", DoubleArray, "[0.55, 0.0, 1.0]", Check::Range(-10.0, 10.0), false, "Initial tool pose on the plane [x, y, pitch] (m, m, rad), solved by IK from q0 as seed; empty = q0 as given";
+    preload: f64 = "preload", Double, "0.0", Check::Range(0.0, 1e4), false, "Before the first command the arm is held by g(q0) − Jᵀn·preload of the nominal model for one control_period (pressing with `preload` N); 0 = zero torque, no holding phase. The holding torque is published as effort (for start:=measured_effort)";
     gravity: Vec<f64> = "gravity", DoubleArray, "[0.0, 0.0, -9.81]", Check::Range(-100.0, 100.0), false, "Gravity (world, m/s²)";
     dt: f64 = "dt", Double, "0.0001", Check::Above(0.0, 0.01), false, "Integration step (s)";
     integrator: String = "integrator", Str, "rk4", Check::OneOf(&["rk4"]), false, "Integrator";
@@ -281,6 +282,19 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
 
     let mut meas = sim::Measurement::new(n);
     let mut tau = vec![0.0; n];
+    if p.preload > 0.0 {
+        // holding phase, as `hybrid-smc simulate` does it
+        let mut data = arm::Data::new(&model);
+        arm::compute_gravity(&model, &mut data, &q0);
+        tau.copy_from_slice(data.gravity_torque.as_slice());
+        arm::compute_tool_jacobian(&model, &mut data, &q0);
+        let (j, nr) = (&data.tool_jacobian, &p.plane_normal);
+        for (c, e) in tau.iter_mut().enumerate() {
+            *e -= (nr[0] * j[(0, c)] + nr[1] * j[(1, c)] + nr[2] * j[(2, c)]) * p.preload;
+        }
+        simu.advance(&tau, p.control_period).map_err(|e| format!("holding phase: {e}"))?;
+    }
+    let hold_tau = tau.clone();
     let mut js = msgs::JointState {
         header: msgs::Header { stamp: msgs::Time::default(), frame_id: String::new() },
         name: names.clone(),
@@ -321,6 +335,10 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
             match simu.reset(&q0, &vec![0.0; n]) {
                 Ok(()) => tracing::info!("reset to q0"),
                 Err(e) => tracing::error!("reset failed: {e}"),
+            }
+            tau.copy_from_slice(&hold_tau);
+            if p.preload > 0.0 {
+                let _ = simu.advance(&tau, p.control_period);
             }
             started = !p.wait_for_command;
             publish(&mut simu, &mut meas, &tau, &mut js);
