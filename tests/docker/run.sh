@@ -103,6 +103,11 @@ dc up -d --no-build --no-deps controller >>"$LOGDIR/compose-cmd.log" 2>&1 || fai
 cid() { dc ps -q "$1" 2>/dev/null; }
 running() { [ "$(docker inspect -f '{{.State.Running}}' "$(cid "$1")" 2>/dev/null)" = true ]; }
 
+sleep 3
+for s in sim controller; do
+  running $s || fail "the $s container exited at start (its log is below)"
+done
+
 peer() {  # peer PHASE ARGS... -> prints the peer's output, sets PEER_RESULT, returns its rc
   local out rc
   out=$(TO=$(( ${PEER_TIMEOUT:-90} + 30 )) dc --profile peer run --rm -T --no-deps \
