@@ -103,10 +103,12 @@ def main():
         js_w.write(m.JointState(name=names, position=[0.0] * 3, velocity=[0.0] * 4))
         time.sleep(0.5)
 
+    pump()  # newest state before the setpoints (the reader queued samples while we slept)
     f_w.write(m.Float64(data=a.force))
     p_w.write(m.PointStamped(header=m.Header(frame_id="world"), point=m.Point(x=a.x, y=a.y, z=0.0)))
     t_sp = last["st"].header.stamp.sec + last["st"].header.stamp.nanosec * 1e-9
     print(f"peer: setpoints force {a.force} N, position ({a.x}, {a.y}) at sim t = {t_sp:.3f}", flush=True)
+    wall_sp = time.time()
     ok_since = None
     while True:
         if time.time() > t_end:
@@ -115,8 +117,7 @@ def main():
         pump()
         st, w = last["st"], last["w"]
         t = st.header.stamp.sec + st.header.stamp.nanosec * 1e-9
-        lam = w.wrench.force.z  # sensor axes aligned with the world at this pose is NOT assumed:
-        lam = st.lambda_        # use the controller's λ (frame handled there) ...
+        lam = st.lambda_  # the controller's λ (sensor frame rotated there); /wrench checked below
         fe = abs(lam - a.force)
         pe = math.hypot(st.tool_position.x - a.x, st.tool_position.y - a.y)
         good = fe < a.force_tol and pe < a.pos_tol and st.lambda_d == a.force
@@ -126,7 +127,7 @@ def main():
             ok_since = None
         if ok_since is not None and t - ok_since > 0.5:
             break
-        if t - t_sp > a.settle:
+        if t - t_sp > a.settle and time.time() - wall_sp > a.settle:
             print(f"peer: FAIL not converged after {a.settle} s: |λ-λd| = {fe:.3f} N, |p-pd| = {pe:.2e} m, phase {st.phase_name}",
                   file=sys.stderr)
             return 1
