@@ -18,6 +18,9 @@
 //! τ = g(q_hold) + Kp (q_hold − q) − Kd q', with g the gravity torque of the NOMINAL
 //! URDF model (ALGORITHM.md §3 eq. 14 convention: the torque that holds the arm still),
 //! q, q' the newest valid joint sample, Kp, Kd diagonal per joint.
+// `!(x <= y)` is deliberate: it is true for NaN, which must fail every check.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 pub mod config;
 pub mod counters;
 pub mod supervisor;
