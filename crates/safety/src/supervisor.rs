@@ -622,12 +622,15 @@ impl Supervisor {
         self.decision
     }
 
+    /// τ = g(q_hold) + Kp (q_hold − q) − Kd q'. Without fresh joint data the PD terms
+    /// would be a constant push computed from an old sample, so only g(q_hold) is sent.
     fn hold_torque(&mut self, out: &mut [f64; MAX_JOINTS]) {
         let n = self.n;
+        let feedback = self.fresh(self.joint_age);
         let g = arm::compute_gravity(&self.model, &mut self.data, &self.q_hold[..n]);
         for i in 0..n {
             let gi = g.get(i).copied().unwrap_or(0.0);
-            out[i] = gi + self.kp[i] * (self.q_hold[i] - self.q[i]) - self.kd[i] * self.v[i];
+            out[i] = if feedback { gi + self.kp[i] * (self.q_hold[i] - self.q[i]) - self.kd[i] * self.v[i] } else { gi };
         }
     }
 

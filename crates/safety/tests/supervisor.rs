@@ -61,6 +61,15 @@ fn watchdog_trips_after_max_age_holds_and_needs_rearm() {
     // hold at the last q with v = 0: exactly g(q_hold), within the rate limit of the previous
     assert!(close(cmd.tau(), &g, 1e-9));
     assert_eq!(r.sup.counters().get(Counter::WatchdogJointStates), 1);
+    // while stale the hold sends g(q_hold) only, even if the last sample was moving
+    let mut r2 = Rig::new(&c);
+    r2.run(10, gl);
+    r2.v = [0.5, -0.5, 0.5, -0.5];
+    r2.step(gl);
+    r2.joints_alive = false;
+    let (d2, c2) = r2.run(30, gl);
+    assert!(matches!(d2.state, State::Faulted(Fault::JointStatesStale)));
+    assert!(close(c2.tau(), &g, 1e-9), "no PD on a dead stream: {:?}", c2.tau());
     // data come back: still faulted (never a silent resume), hold keeps acting
     r.joints_alive = true;
     r.q[1] += 0.01;
