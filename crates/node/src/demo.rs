@@ -302,6 +302,11 @@ fn run(d: &DemoArgs, cargs: &mut Vec<String>, sargs: &mut Vec<String>) -> Result
     sim_cmd.extend(d.extra_sim.iter().cloned());
     let trigger = if d.lockstep { "measurement" } else { "timer" };
     let mut ctl_cmd = vec!["controller".to_string(), "--ros-args".into(), "-p".into(), format!("trigger:={trigger}"), "-p".into(), format!("rate_hz:={}", d.rate), "-p".into(), format!("setpoint.force:={}", d.force1)];
+    if d.lockstep {
+        // every step on /hybrid_smc/state: settle times at the control-period resolution
+        ctl_cmd.push("-p".into());
+        ctl_cmd.push(format!("state_rate_hz:={}", d.rate.min(1000.0)));
+    }
     ctl_cmd.append(cargs);
     ctl_cmd.extend(d.extra_controller.iter().cloned());
     // validate both configurations before starting anything (exit 2, nothing half started)
@@ -359,7 +364,7 @@ fn run(d: &DemoArgs, cargs: &mut Vec<String>, sargs: &mut Vec<String>) -> Result
         }
     }
     let first = first.unwrap_or_default();
-    let t0 = first.header.stamp.as_secs();
+    let t0 = 0.0; // sim time since reset, as `hybrid-smc simulate` counts it
     let start_pos = [first.tool_position.x, first.tool_position.y];
     let pos1 = d.pos1.unwrap_or([start_pos[0] - 0.03, start_pos[1] + 0.03]);
     let pos2 = d.pos2.unwrap_or([pos1[0] + 0.05, pos1[1] - 0.05]);
