@@ -57,14 +57,6 @@ fn bench_step(c: &mut Criterion) {
     g.finish();
 }
 
-/// q(T) after `t_end` s of the MuJoCo reference scenario.
-fn final_q(c: SimConfig, t_end: f64) -> [f64; 4] {
-    let mut s = sim(c);
-    s.advance(&TAU, t_end).unwrap();
-    let q = s.q();
-    [q[0], q[1], q[2], q[3]]
-}
-
 fn max_err(traj: &[[f64; 4]], reference: &[[f64; 4]]) -> f64 {
     traj.iter().zip(reference).flat_map(|(a, b)| (0..4).map(move |i| (a[i] - b[i]).abs())).fold(0.0, f64::max)
 }
@@ -106,7 +98,6 @@ fn accuracy_vs_cost(_c: &mut Criterion) {
     let check = trajectory(cfg(1e-5, Integrator::Rk4, ContactModel::Bilateral), t_end).unwrap();
     println!("\naccuracy vs cost (2 s, MuJoCo reference scenario, bilateral):");
     println!("  reference RK45 rtol 1e-13 vs RK4 dt 1e-5: {:.1e} rad", max_err(&check, &reference));
-    let _ = final_q;
     // RK4: dt that divides 10 ms
     let mut best_rk4 = None;
     for &dt in &[1e-2, 5e-3, 2.5e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 2e-4, 1e-4] {
@@ -123,22 +114,22 @@ fn accuracy_vs_cost(_c: &mut Criterion) {
         let r = sim_seconds_per_wall_second(cfg(dt, Integrator::Rk4, ContactModel::Bilateral), 10.0);
         println!("  RK4  largest dt within 1e-6 rad: {dt:.1e} s -> {r:.0} simulated s per wall s");
     }
-    // RK45 at a 1 ms output period (controller rate): loosest tolerance within 1e-6 rad
-    let mut best = None;
-    for &tol in &[1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10] {
-        let c = cfg(1e-3, Integrator::Rk45 { rtol: tol, atol: tol }, ContactModel::Bilateral);
-        let e = trajectory(c, t_end).map_or(f64::INFINITY, |t| max_err(&t, &reference));
-        println!("  RK45 dt 1e-3, rtol=atol {tol:.0e}: max |q − q_ref| = {e:.2e} rad");
-        if e <= 1e-6 && best.is_none() {
-            best = Some(tol);
-        }
-    }
-    if let Some(tol) = best {
-        for dt in [1e-3, 1e-2] {
+    // RK45 at a 1 ms and a 10 ms output period (the torque is held over it): the
+    // loosest tolerance within 1e-6 rad
+    for dt in [1e-3, 1e-2] {
+        let mut best = None;
+        for &tol in &[1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
             let c = cfg(dt, Integrator::Rk45 { rtol: tol, atol: tol }, ContactModel::Bilateral);
-            let e = trajectory(c.clone(), t_end).map_or(f64::INFINITY, |t| max_err(&t, &reference));
-            let r = sim_seconds_per_wall_second(c, 10.0);
-            println!("  RK45 rtol=atol {tol:.0e}, dt {dt:.0e}: error {e:.2e} rad -> {r:.0} simulated s per wall s");
+            let e = trajectory(c, t_end).map_or(f64::INFINITY, |t| max_err(&t, &reference));
+            println!("  RK45 dt {dt:.0e}, rtol=atol {tol:.0e}: max |q − q_ref| = {e:.2e} rad");
+            if e <= 1e-6 {
+                best = Some(tol);
+                break;
+            }
+        }
+        if let Some(tol) = best {
+            let r = sim_seconds_per_wall_second(cfg(dt, Integrator::Rk45 { rtol: tol, atol: tol }, ContactModel::Bilateral), 10.0);
+            println!("  RK45 dt {dt:.0e}, loosest rtol=atol within 1e-6 rad: {tol:.0e} -> {r:.0} simulated s per wall s");
         }
     }
     // RK4 at 0.1 ms for the record

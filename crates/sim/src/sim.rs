@@ -695,7 +695,7 @@ impl Simulator {
 
     /// Locate the zero of the event function inside (0, h] by Illinois regula falsi
     /// with re-integration from `self.x`; stores the state just past the event in
-    /// `x_best` and returns its time offset. Lift-off: λ(s) = 0 to 1e-9 N·(1+|λ|);
+    /// `x_best` and returns its time offset. Lift-off: λ(s) = 0 to 1e-9 N;
     /// landing: Φ(s) = 0 to the landing tolerance.
     fn locate_event(&mut self, h: f64, g0: f64, g1: f64) -> Result<f64, SimError> {
         let tol = match self.mode {
