@@ -74,12 +74,31 @@ param_table! {
     wrench_frame: String = "wrench.frame", Str, "sensor", Check::OneOf(&["sensor", "world"]), false, "Frame of /wrench: sensor (rotated with FK and wrench.sensor_rpy) or world";
     wrench_frame_id: String = "wrench.frame_id", Str, "", Check::Any, false, "Accepted header.frame_id of /wrench (empty = any)";
     sensor_rpy: Vec<f64> = "wrench.sensor_rpy", DoubleArray, "[0.0, 0.0, 0.0]", Check::Range(-7.0, 7.0), false, "tool_R_sensor as URDF roll-pitch-yaw (rad)";
-    max_age: f64 = "watchdog.max_age", Double, "0.05", Check::Above(0.0, 10.0), false, "Measurements older than this (s, wall clock since arrival) are not used: torque frozen, phase stale";
+    max_age: f64 = "watchdog.max_age", Double, "0.05", Check::Above(0.0, 10.0), false, "Watchdog: joint states / wrench older than this (s, monotonic clock since arrival) latch the fault joint_states_stale / wrench_stale (at least one period)";
+    reaction: String = "watchdog.reaction", Str, "hold", Check::OneOf(&["hold", "freeze_last_torque", "zero_torque"]), false, "Safe reaction to stale data: hold (gravity-compensated joint hold, nominal model), freeze_last_torque, zero_torque (reached at the torque-rate limit)";
+    check_wrench: bool = "watchdog.check_wrench", Bool, "true", Check::Any, false, "The watchdog also watches /wrench";
+    auto_arm: bool = "safety.auto_arm", Bool, "true", Check::Any, false, "Start controlling by itself on the first fresh data (else hold until a re-arm request)";
+    shutdown: String = "safety.shutdown", Str, "gravity", Check::OneOf(&["gravity", "zero", "freeze_last_torque"]), false, "Final command on SIGINT/SIGTERM: gravity g(q) of the nominal model, zero, or the last torque";
+    hold_kp: Vec<f64> = "hold.kp", DoubleArray, "[]", Check::Range(0.0, 1e6), false, "Hold reaction stiffness per joint (N·m/rad); empty = derived from hold.bandwidth_rad_s";
+    hold_kd: Vec<f64> = "hold.kd", DoubleArray, "[]", Check::Range(0.0, 1e5), false, "Hold reaction damping per joint (N·m·s/rad); empty = critically damped";
+    hold_bw: f64 = "hold.bandwidth_rad_s", Double, "30.0", Check::Range(0.1, 1e5), false, "ω of the derived hold gains (rad/s), at most 0.2/T";
+    check_joint_limits: bool = "limits.check_joint_limits", Bool, "true", Check::Any, false, "URDF joint position/velocity limits → safe stop (hold)";
+    position_margin: f64 = "limits.position_margin", Double, "0.05", Check::Range(0.0, 1.0), false, "Position limit margin inside each URDF limit (rad or m)";
+    velocity_factor: f64 = "limits.velocity_factor", Double, "1.0", Check::Range(0.01, 10.0), false, "Velocity limit = this × URDF velocity";
+    law_failures: i64 = "limits.law_failures_to_fault", Int, "3", Check::Range(1.0, 1e6), false, "Consecutive periods without a usable law torque before the law_failure fault";
+    contact_enabled: bool = "contact.enabled", Bool, "true", Check::Any, false, "Contact-loss detection (λ < contact_threshold for contact.loss_time_s → hold without force action)";
+    contact_loss_time: f64 = "contact.loss_time_s", Double, "0.05", Check::Range(0.0, 10.0), false, "λ below contact_threshold this long (s) after contact was established = contact lost";
+    contact_regain_time: f64 = "contact.regain_time_s", Double, "0.05", Check::Range(0.0, 10.0), false, "λ at or above contact_threshold this long (s) = contact (re-)established";
+    contact_resume: String = "contact.resume", Str, "auto", Check::OneOf(&["auto", "rearm"]), false, "After a contact loss: resume by itself when contact returns (auto) or only on a re-arm request";
+    stamp_future: f64 = "stamps.max_future_s", Double, "0.5", Check::Range(0.0, 1e6), false, "Reject a sample stamped more than this ahead of the stream's extrapolated clock (s)";
+    stamp_past: f64 = "stamps.max_past_s", Double, "1.0", Check::Range(0.0, 1e6), false, "Reject a sample stamped more than this behind the stream's extrapolated clock (s)";
+    stamp_resync: i64 = "stamps.resync_after", Int, "20", Check::Range(0.0, 1e6), false, "After this many consecutive non-decreasing backwards stamps of a stale stream, accept the new time base (publisher restarted); 0 = never";
     state_rate: f64 = "state_rate_hz", Double, "100.0", Check::Range(0.0, 1000.0), false, "Rate of /hybrid_smc/state (Hz; 0 = off)";
     diag_rate: f64 = "diagnostics_rate_hz", Double, "1.0", Check::Range(0.0, 100.0), false, "Rate of /diagnostics (Hz; 0 = off)";
     rt_priority: i64 = "rt.priority", Int, "0", Check::Range(0.0, 99.0), false, "SCHED_FIFO priority of the control thread (0 = normal scheduling); fails loudly if refused";
     lock_memory: bool = "rt.lock_memory", Bool, "false", Check::Any, false, "mlockall at start; fails loudly if refused";
     cpu: i64 = "rt.cpu", Int, "-1", Check::Range(-1.0, 1023.0), false, "Pin the control thread to this CPU (-1 = no pinning)";
+    cpu_affinity: String = "rt.cpu_affinity", Str, "", Check::Any, false, "Pin the control thread to these CPUs, e.g. \"0,2-3\" (empty = rt.cpu); --cpu-affinity LIST; fails loudly if refused";
 }
 
 /// Everything a step needs besides the law, produced by the control thread for the
@@ -97,14 +116,19 @@ pub struct Snapshot {
     pub compute_ns: i64,
     pub age_ns: i64,
     pub stamp: f64,
+    /// The supervisor's state and counters (None before the control thread ran).
+    pub safety: Option<safety::Status>,
+    pub lambda: f64,
+    /// The command sent last (after the supervisor's clamps).
+    pub cmd: [f64; MAX_JOINTS],
 }
 
 /// Wrench sample after frame checks (force still in the sensor frame).
 #[derive(Debug, Clone, Copy, Default)]
-struct WrenchSample {
-    stamp: f64,
-    arrival_ns: i64,
-    force: [f64; 3],
+pub struct WrenchSample {
+    pub stamp: f64,
+    pub arrival_ns: i64,
+    pub force: [f64; 3],
 }
 
 /// Shared statistics.
@@ -115,11 +139,13 @@ pub struct Stats {
     pub overruns: AtomicU64,
     pub steps: AtomicU64,
     pub counters: Counters,
+    /// Stamp checks of the receiver (safety::Counter::Stamp*).
+    pub stamps: safety::SharedCounters,
 }
 
 fn usage() -> String {
     format!(
-        "usage: hybrid-smc controller [--print-params | --print-params-yaml | --print-qos] [--ros-args -p name:=value --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to]\n\nParameters:\n{}",
+        "usage: hybrid-smc controller [--print-params | --print-params-yaml | --print-qos] [--rt-priority N] [--lock-memory] [--cpu-affinity LIST] [--ros-args -p name:=value --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to]\n\nParameters:\n{}",
         params::markdown(CONTROLLER_PARAMS)
     )
 }
@@ -127,20 +153,114 @@ fn usage() -> String {
 /// Parses the command line and the parameters; Err = (message, exit code).
 pub fn configure(args: &[String]) -> Result<(RosArgs, ControllerParams, hybrid::ControllerConfig, arm::Model, arm::Plane), (String, u8)> {
     let ra = RosArgs::parse(args).map_err(|e| (format!("{e}\n{}", usage()), 2))?;
-    for o in &ra.other {
-        match o.as_str() {
+    // real-time flags (override rt.* parameters): --rt-priority N, --lock-memory, --cpu-affinity LIST
+    let mut rt_prio: Option<i64> = None;
+    let mut lock = false;
+    let mut affinity: Option<String> = None;
+    let mut i = 0;
+    while i < ra.other.len() {
+        let o = ra.other[i].as_str();
+        let next = |i: usize| ra.other.get(i + 1).cloned().ok_or_else(|| (format!("{o} needs a value\n{}", usage()), 2u8));
+        match o {
             "--help" | "-h" => return Err((usage(), 0)),
             "--print-params" => return Err((params::markdown(CONTROLLER_PARAMS), 0)),
             "--print-params-yaml" => return Err((params::yaml_file(NODE_NAME, CONTROLLER_PARAMS), 0)),
             "--print-qos" => return Err((qos::docs().to_string(), 0)),
+            "--rt-priority" => {
+                let v = next(i)?;
+                let n: i64 = v.parse().map_err(|_| (format!("--rt-priority: '{v}' is not an integer in [1, 99]"), 2u8))?;
+                if !(1..=99).contains(&n) {
+                    return Err((format!("--rt-priority: {n} is not allowed; allowed: [1, 99]"), 2));
+                }
+                rt_prio = Some(n);
+                i += 1;
+            }
+            "--lock-memory" => lock = true,
+            "--cpu-affinity" => {
+                let v = next(i)?;
+                rt::parse_cpu_list(&v).map_err(|e| (format!("--cpu-affinity: {e}"), 2u8))?;
+                affinity = Some(v);
+                i += 1;
+            }
             _ => return Err((format!("unknown argument '{o}'\n{}", usage()), 2)),
         }
+        i += 1;
     }
     let fqn = fqn(&ra, NODE_NAME);
     let vals = params::resolve(CONTROLLER_PARAMS, &ra, &fqn, "").map_err(|e| (e.to_string(), 2))?;
-    let p = ControllerParams::from_values(&vals).map_err(|e| (e.to_string(), 2))?;
+    let mut p = ControllerParams::from_values(&vals).map_err(|e| (e.to_string(), 2))?;
+    if let Some(n) = rt_prio {
+        p.rt_priority = n;
+    }
+    if lock {
+        p.lock_memory = true;
+    }
+    if let Some(a) = affinity {
+        p.cpu_affinity = a;
+    }
+    if !p.cpu_affinity.is_empty() {
+        rt::parse_cpu_list(&p.cpu_affinity).map_err(|e| (format!("parameter 'rt.cpu_affinity': {e}"), 2u8))?;
+    }
     let (cfg, model, plane) = build_config(&p).map_err(|e| (e, 2))?;
+    let scfg = safety_config(&p, &cfg);
+    safety::Supervisor::new(&scfg, &model).map_err(|e| (format!("{}", translate_safety_error(e)), 2))?;
     Ok((ra, p, cfg, model, plane))
+}
+
+/// A `safety::ConfigError` names the supervisor's key; name the node parameter instead.
+fn translate_safety_error(e: safety::ConfigError) -> String {
+    let k = e.key.strip_prefix("safety.").unwrap_or(&e.key);
+    let param = match k {
+        "period_s" => "rate_hz".to_string(),
+        "watchdog.max_age_periods" => "watchdog.max_age".to_string(),
+        "contact.threshold_n" => "contact_threshold".to_string(),
+        _ => k.to_string(),
+    };
+    format!("parameter '{param}': {} is not allowed; allowed: {} (safety supervisor key '{}')", e.value, e.allowed, e.key)
+}
+
+/// The supervisor's configuration from the node parameters (docs/SAFETY.md, Wiring).
+pub fn safety_config(p: &ControllerParams, cfg: &hybrid::ControllerConfig) -> safety::SafetyConfig {
+    use safety::{ContactResume, Reaction, ShutdownCommand};
+    let mut s = safety::SafetyConfig::default();
+    s.period_s = 1.0 / p.rate_hz;
+    s.auto_arm = p.auto_arm;
+    s.watchdog.max_age_periods = (p.max_age * p.rate_hz).max(1.0);
+    s.watchdog.check_wrench = p.check_wrench;
+    s.watchdog.reaction = match p.reaction.as_str() {
+        "freeze_last_torque" => Reaction::FreezeLastTorque,
+        "zero_torque" => Reaction::ZeroTorque,
+        _ => Reaction::Hold,
+    };
+    s.hold.kp = p.hold_kp.clone();
+    s.hold.kd = p.hold_kd.clone();
+    s.hold.bandwidth_rad_s = p.hold_bw;
+    s.limits.tau_max = cfg.tau_max.clone();
+    s.limits.tau_rate_max = cfg.tau_rate_max.clone();
+    s.limits.check_joint_limits = p.check_joint_limits;
+    s.limits.position_margin = p.position_margin;
+    s.limits.velocity_factor = p.velocity_factor;
+    s.limits.law_failures_to_fault = p.law_failures.clamp(0, u32::MAX as i64) as u32;
+    s.contact.enabled = p.contact_enabled;
+    s.contact.threshold_n = p.contact_threshold;
+    s.contact.loss_time_s = p.contact_loss_time;
+    s.contact.regain_time_s = p.contact_regain_time;
+    s.contact.resume = if p.contact_resume == "rearm" { ContactResume::Rearm } else { ContactResume::Auto };
+    s.setpoints.force_min = p.force_min;
+    s.setpoints.force_max = p.force_max;
+    if p.workspace.len() == 4 {
+        s.setpoints.workspace = [p.workspace[0], p.workspace[1], p.workspace[2], p.workspace[3]];
+    }
+    s.setpoints.ramp_time_min = p.ramp_min;
+    s.stamps.max_future_s = p.stamp_future;
+    s.stamps.max_past_s = p.stamp_past;
+    s.stamps.resync_after = p.stamp_resync.clamp(0, u32::MAX as i64) as u32;
+    s.shutdown = match p.shutdown.as_str() {
+        "zero" => ShutdownCommand::Zero,
+        "freeze_last_torque" => ShutdownCommand::FreezeLastTorque,
+        _ => ShutdownCommand::Gravity,
+    };
+    s
 }
 
 pub(crate) fn fqn(ra: &RosArgs, default: &str) -> String {
@@ -283,10 +403,19 @@ struct Io {
     sp_pos: Subscription<msgs::PointStamped>,
     sp_joint: Subscription<msgs::Float64MultiArray>,
     sp_hyb: Subscription<msgs::HybridSetpoint>,
+    rearm: Subscription<msgs::Empty>,
 }
 
 fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: arm::Model, plane: arm::Plane) -> Result<(), (String, u8)> {
     let ctl = hybrid::Controller::new(cfg.clone(), Some(model.clone()), plane).map_err(|e| (format!("controller configuration: {e}"), 2))?;
+    let scfg = safety_config(&p, &cfg);
+    let sup = safety::Supervisor::new(&scfg, &model).map_err(|e| (translate_safety_error(e), 2))?;
+    tracing::info!(
+        reaction = %p.reaction, max_age_s = p.max_age, check_wrench = p.check_wrench, auto_arm = p.auto_arm,
+        contact = p.contact_enabled, joint_limits = p.check_joint_limits, shutdown = %p.shutdown,
+        tau_max = ?sup.tau_max(), "safety supervisor configured"
+    );
+    let lp = Loop::new(ctl, sup, model, &plane, &p);
     if p.lock_memory {
         rt::lock_memory().map_err(|e| (format!("rt.lock_memory: mlockall refused: {e}"), 2))?;
         tracing::info!("memory locked (mlockall)");
@@ -317,6 +446,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         sp_pos: sub!(msgs::PointStamped, "hybrid_smc/position_setpoint", "geometry_msgs", "PointStamped", qos::RELIABLE10),
         sp_joint: sub!(msgs::Float64MultiArray, "hybrid_smc/joint_setpoint", "std_msgs", "Float64MultiArray", qos::RELIABLE10),
         sp_hyb: sub!(msgs::HybridSetpoint, "hybrid_smc/setpoint", "hybrid_smc_msgs", "HybridSetpoint", qos::RELIABLE10),
+        rearm: sub!(msgs::Empty, "hybrid_smc/rearm", "std_msgs", "Empty", qos::RELIABLE10),
     };
     let cmd_pub: Publisher<Float64MultiArrayOut> = publ!(Float64MultiArrayOut, "effort_controller/commands", "std_msgs", "Float64MultiArray", qos::RELIABLE10);
     let state_pub: Publisher<ControllerState> = publ!(ControllerState, "hybrid_smc/state", "hybrid_smc_msgs", "ControllerState", qos::RELIABLE10);
@@ -332,12 +462,14 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         overruns: AtomicU64::new(0),
         steps: AtomicU64::new(0),
         counters: Counters::default(),
+        stamps: safety::SharedCounters::default(),
     });
     let joint_box = Arc::new(Mailbox::new(JointSample::default()));
     let wrench_box = Arc::new(Mailbox::new(WrenchSample::default()));
     let sp_box: Arc<Mailbox<hybrid::Setpoint>> = Arc::new(Mailbox::new(hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp)));
     let snap_box = Arc::new(Mailbox::new(Snapshot::default()));
     let pitch_cell = Arc::new(AtomicU64::new(p.sp_pitch.to_bits()));
+    let rearm_flag = Arc::new(AtomicBool::new(false));
 
     tracing::info!(
         node = %fqn(&ra, NODE_NAME), rate_hz = p.rate_hz, trigger = %p.trigger, domain = dds::domain_id().unwrap_or(0),
@@ -351,9 +483,10 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         let q2i = cfg.q2_index().unwrap_or(0);
         let p = p.clone();
         let pc = pitch_cell.clone();
+        let rf = rearm_flag.clone();
         std::thread::Builder::new()
             .name("ros-receive".into())
-            .spawn(move || receiver(io, names, q2i, p, pc, stop, stats, jb, wb, sb))
+            .spawn(move || receiver(io, names, q2i, p, pc, stop, stats, jb, wb, sb, rf))
             .map_err(|x| e(x.to_string()))?
     };
     // reporter
@@ -372,9 +505,10 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         let (jb, wb, sb, snap) = (joint_box.clone(), wrench_box.clone(), sp_box.clone(), snap_box.clone());
         let p2 = p.clone();
         let pc = pitch_cell.clone();
+        let rf = rearm_flag.clone();
         std::thread::Builder::new()
             .name("control".into())
-            .spawn(move || control_loop(ctl, model, plane, p2, pc, cmd_pub, stop, stats, jb, wb, sb, snap))
+            .spawn(move || control_loop(lp, plane, p2, pc, cmd_pub, stop, stats, jb, wb, sb, snap, rf))
             .map_err(|x| e(x.to_string()))?
     };
     let ctl_result = ctl_thread.join().unwrap_or(Err("control thread panicked".into()));
@@ -406,7 +540,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
 #[allow(clippy::too_many_arguments)]
 fn receiver(
     mut io: Io, names: Vec<String>, q2i: usize, p: ControllerParams, pitch: Arc<AtomicU64>, stop: Arc<AtomicBool>, stats: Arc<Stats>,
-    jb: Arc<Mailbox<JointSample>>, wb: Arc<Mailbox<WrenchSample>>, sb: Arc<Mailbox<hybrid::Setpoint>>,
+    jb: Arc<Mailbox<JointSample>>, wb: Arc<Mailbox<WrenchSample>>, sb: Arc<Mailbox<hybrid::Setpoint>>, rearm: Arc<AtomicBool>,
 ) {
     let mut poll = match Poll::new() {
         Ok(p) => p,
@@ -422,15 +556,32 @@ fn receiver(
         && reg.register(&mut io.sp_force, Token(2), Interest::READABLE).is_ok()
         && reg.register(&mut io.sp_pos, Token(3), Interest::READABLE).is_ok()
         && reg.register(&mut io.sp_joint, Token(4), Interest::READABLE).is_ok()
-        && reg.register(&mut io.sp_hyb, Token(5), Interest::READABLE).is_ok();
+        && reg.register(&mut io.sp_hyb, Token(5), Interest::READABLE).is_ok()
+        && reg.register(&mut io.rearm, Token(6), Interest::READABLE).is_ok();
     if !ok {
         tracing::error!("cannot register subscriptions with mio");
         stop.store(true, Ordering::SeqCst);
         return;
     }
     let mut events = Events::with_capacity(64);
-    let mut last_js = f64::NEG_INFINITY;
-    let mut last_wr = f64::NEG_INFINITY;
+    // One StampGuard per stream. Reference clock: the last accepted stamp extrapolated
+    // on the monotonic clock (sim time has no /clock here), only while the stream is
+    // fresh; after a silence longer than the watchdog age the distance check is off so
+    // that a restarted publisher (stamps back to 0) is re-synchronised after
+    // stamps.resync_after consecutive non-decreasing samples.
+    let limits = safety::StampLimits { max_future_s: p.stamp_future, max_past_s: p.stamp_past, resync_after: p.stamp_resync.clamp(0, u32::MAX as i64) as u32 };
+    let mut g_js = safety::StampGuard::new(limits.clone());
+    let mut g_wr = safety::StampGuard::new(limits);
+    let (mut js_arr, mut wr_arr) = (0i64, 0i64);
+    let max_age_ns = (p.max_age * 1e9) as i64;
+    let reference = |g: &safety::StampGuard, last_arrival: i64, now: i64| -> Option<f64> {
+        if last_arrival != 0 && now - last_arrival <= max_age_ns && g.last().is_finite() {
+            Some(g.last() + (now - last_arrival) as f64 * 1e-9)
+        } else {
+            None
+        }
+    };
+    let sc = &stats.stamps;
     let n1 = names.len() - 1;
     let c = &stats.counters;
     let ws = &p.workspace;
@@ -448,12 +599,22 @@ fn receiver(
             while let Ok(Some((m, _))) = io.js.take() {
                 any = true;
                 let arrival = rt::now_ns();
-                match validate::joint_state(&m, &names, last_js) {
-                    Ok(mut s) => {
-                        last_js = s.stamp;
-                        s.arrival_ns = arrival;
-                        jb.put(s);
-                    }
+                match validate::joint_state(&m, &names, f64::NEG_INFINITY) {
+                    Ok(mut s) => match g_js.check(s.stamp, reference(&g_js, js_arr, arrival)) {
+                        Ok(ok) => {
+                            if ok == safety::StampOk::Resync {
+                                sc.bump(safety::Counter::StampResync);
+                                tracing::warn!(stamp = s.stamp, "joint_states: new time base accepted (publisher restarted)");
+                            }
+                            js_arr = arrival;
+                            s.arrival_ns = arrival;
+                            jb.put(s);
+                        }
+                        Err(k) => {
+                            sc.bump(k);
+                            c.reject(Reject::JointTimeBackwards, &format!("{}: stamp {} (last accepted {})", k.name(), s.stamp, g_js.last()));
+                        }
+                    },
                     Err((r, why)) => c.reject(r, &why),
                 }
             }
@@ -467,11 +628,21 @@ fn receiver(
                     c.reject(Reject::WrenchNonFinite, &format!("force {f:?} torque {tq:?}"));
                 } else if !p.wrench_frame_id.is_empty() && m.header.frame_id != p.wrench_frame_id {
                     c.reject(Reject::WrenchFrame, &format!("frame '{}' (expected '{}')", m.header.frame_id, p.wrench_frame_id));
-                } else if t < last_wr {
-                    c.reject(Reject::WrenchTimeBackwards, &format!("stamp {t} < {last_wr}"));
                 } else {
-                    last_wr = t;
-                    wb.put(WrenchSample { stamp: t, arrival_ns: arrival, force: f });
+                    match g_wr.check(t, reference(&g_wr, wr_arr, arrival)) {
+                        Ok(ok) => {
+                            if ok == safety::StampOk::Resync {
+                                sc.bump(safety::Counter::StampResync);
+                                tracing::warn!(stamp = t, "wrench: new time base accepted (publisher restarted)");
+                            }
+                            wr_arr = arrival;
+                            wb.put(WrenchSample { stamp: t, arrival_ns: arrival, force: f });
+                        }
+                        Err(k) => {
+                            sc.bump(k);
+                            c.reject(Reject::WrenchTimeBackwards, &format!("{}: stamp {t} (last accepted {})", k.name(), g_wr.last()));
+                        }
+                    }
                 }
             }
             while let Ok(Some((m, _))) = io.sp_force.take() {
@@ -530,6 +701,11 @@ fn receiver(
                     sb.put(sp);
                 }
             }
+            while let Ok(Some(_)) = io.rearm.take() {
+                any = true;
+                tracing::info!("re-arm requested (hybrid_smc/rearm)");
+                rearm.store(true, Ordering::Relaxed);
+            }
             if !any {
                 break;
             }
@@ -537,179 +713,328 @@ fn receiver(
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn control_loop(
-    mut ctl: hybrid::Controller, model: arm::Model, plane: arm::Plane, p: ControllerParams, pitch: Arc<AtomicU64>, cmd_pub: Publisher<Float64MultiArrayOut>,
-    stop: Arc<AtomicBool>, stats: Arc<Stats>, jb: Arc<Mailbox<JointSample>>, wb: Arc<Mailbox<WrenchSample>>,
-    sb: Arc<Mailbox<hybrid::Setpoint>>, snap_box: Arc<Mailbox<Snapshot>>,
-) -> Result<(), String> {
+/// Applies the `rt.*` options to the calling (control) thread; Err = refused (fatal).
+fn apply_rt(p: &ControllerParams) -> Result<(), String> {
     if !rt::set_timer_slack_1ns() {
         tracing::warn!("prctl(PR_SET_TIMERSLACK, 1) refused");
     }
-    if p.rt_priority > 0 {
-        rt::set_fifo_priority(p.rt_priority as i32).map_err(|e| format!("rt.priority {}: SCHED_FIFO refused: {e}", p.rt_priority))?;
-        tracing::info!(priority = p.rt_priority, "SCHED_FIFO");
-    }
-    if p.cpu >= 0 {
-        // SAFETY: cpu_set_t is plain data; sched_setaffinity on the calling thread.
-        let r = unsafe {
-            let mut set: libc::cpu_set_t = std::mem::zeroed();
-            libc::CPU_SET(p.cpu as usize, &mut set);
-            libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
-        };
-        if r != 0 {
-            return Err(format!("rt.cpu {}: sched_setaffinity refused: {}", p.cpu, std::io::Error::last_os_error()));
+    let sched = if p.rt_priority > 0 {
+        rt::set_fifo_priority(p.rt_priority as i32).map_err(|e| format!("rt.priority / --rt-priority {}: SCHED_FIFO refused: {e}", p.rt_priority))?;
+        format!("SCHED_FIFO priority {}", p.rt_priority)
+    } else {
+        "normal scheduling (SCHED_OTHER)".to_string()
+    };
+    let cpus: Vec<usize> = if !p.cpu_affinity.is_empty() {
+        rt::parse_cpu_list(&p.cpu_affinity).map_err(|e| format!("rt.cpu_affinity: {e}"))?
+    } else if p.cpu >= 0 {
+        vec![p.cpu as usize]
+    } else {
+        vec![]
+    };
+    let aff = if cpus.is_empty() {
+        "no CPU pinning".to_string()
+    } else {
+        rt::set_affinity(&cpus).map_err(|e| format!("rt.cpu_affinity / --cpu-affinity {cpus:?}: sched_setaffinity refused: {e}"))?;
+        format!("pinned to CPUs {cpus:?}")
+    };
+    let mem = if p.lock_memory { "memory locked (mlockall)" } else { "memory not locked" };
+    tracing::info!("real-time options in effect for the control thread: {sched}; {aff}; {mem}");
+    Ok(())
+}
+
+/// Per-period work of the control thread that does not depend on DDS: feeds the
+/// supervisor, steps the law when allowed, returns the command to publish. Kept apart
+/// from I/O so that the counting-allocator test can drive it.
+pub struct Loop {
+    pub ctl: hybrid::Controller,
+    pub sup: safety::Supervisor,
+    model: arm::Model,
+    data: arm::Data,
+    normal: Vector3<f64>,
+    tool_r_sensor: Matrix3<f64>,
+    sensor_frame: bool,
+    initial_tool: Option<[f64; 3]>,
+    keep_pitch: bool,
+    sp_ramp: f64,
+    n: usize,
+    tau: [f64; MAX_JOINTS],
+    have_tau: bool,
+    last_step_seq: u64,
+    started_once: bool,
+    sp_seen: u64,
+    sp: hybrid::Setpoint,
+    fresh_target: bool,
+    pub lambda: f64,
+}
+
+/// What one period produced.
+#[derive(Debug, Clone, Copy)]
+pub struct Period {
+    pub publish: bool,
+    pub stepped: bool,
+    pub decision: safety::Decision,
+}
+
+impl Loop {
+    pub fn new(ctl: hybrid::Controller, sup: safety::Supervisor, model: arm::Model, plane: &arm::Plane, p: &ControllerParams) -> Loop {
+        let n = model.nv();
+        Loop {
+            ctl,
+            sup,
+            data: arm::Data::new(&model),
+            model,
+            normal: plane.normal,
+            tool_r_sensor: rpy(&p.sensor_rpy),
+            sensor_frame: p.wrench_frame == "sensor",
+            initial_tool: (p.initial_tool.len() == 3).then(|| [p.initial_tool[0], p.initial_tool[1], p.initial_tool[2]]),
+            keep_pitch: p.keep_pitch,
+            sp_ramp: p.sp_ramp,
+            n,
+            tau: [0.0; MAX_JOINTS],
+            have_tau: false,
+            last_step_seq: 0,
+            started_once: false,
+            sp_seen: 0,
+            sp: hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp),
+            fresh_target: false,
+            lambda: 0.0,
         }
-        tracing::info!(cpu = p.cpu, "control thread pinned");
     }
-    let n = model.nv();
-    let normal = plane.normal;
-    let tool_r_sensor = rpy(&p.sensor_rpy);
-    let sensor_frame = p.wrench_frame == "sensor";
-    let mut data = arm::Data::new(&model);
+
+    pub fn setpoint(&self) -> &hybrid::Setpoint {
+        &self.sp
+    }
+    pub fn data(&self) -> &arm::Data {
+        &self.data
+    }
+
+    /// One control period: `js` / `w` the newest validated samples (`seq == 0`: none
+    /// yet), `now` the monotonic clock. The command to send is `self.sup.last_command()`
+    /// when `publish`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn period(
+        &mut self, now: i64, seq: u64, js: &JointSample, w: &WrenchSample, rearm: bool, sb: &Mailbox<hybrid::Setpoint>, pitch: &AtomicU64,
+        counters: &Counters,
+    ) -> Period {
+        let n = self.n;
+        if rearm {
+            self.sup.request_rearm();
+        }
+        // λ along the normal from the sensor-frame force, FK at the newest q
+        if seq != 0 {
+            arm::forward_kinematics(&self.model, &mut self.data, &js.q[..n]);
+            let fs = Vector3::new(w.force[0], w.force[1], w.force[2]);
+            let fw = if self.sensor_frame { self.data.tool_rotation * self.tool_r_sensor * fs } else { fs };
+            self.lambda = self.normal.dot(&fw);
+        }
+        let input = safety::Input {
+            now_ns: now,
+            joints: (seq != 0).then(|| safety::Joints { q: &js.q[..n], v: &js.v[..n], arrival_ns: js.arrival_ns }),
+            wrench: (w.arrival_ns != 0 && seq != 0).then_some(safety::Wrench { lambda: self.lambda, arrival_ns: w.arrival_ns }),
+        };
+        let d = self.sup.begin(&input);
+        let mut stepped = false;
+        let mut law_ok = false;
+        if d.run_law {
+            let m = hybrid::Measurement {
+                t: js.stamp,
+                q: &js.q[..n],
+                v: &js.v[..n],
+                lambda: self.lambda,
+                effort: if js.has_effort { Some(&js.effort[..n]) } else { None },
+            };
+            let mut ready = true;
+            if d.restart_law || !self.ctl.is_started() {
+                match self.ctl.start(&m) {
+                    Ok(()) => {
+                        if !self.started_once {
+                            self.first_start(js, sb, pitch);
+                            if js.has_effort {
+                                self.sup.set_previous_torque(&js.effort[..n]);
+                            }
+                        }
+                        self.fresh_target = true;
+                        self.last_step_seq = 0;
+                    }
+                    Err(e) => {
+                        counters.reject(Reject::StepError, &e);
+                        ready = false;
+                    }
+                }
+            }
+            if ready {
+                let (s, cur) = sb.get();
+                if s != self.sp_seen || self.fresh_target {
+                    self.sp_seen = s;
+                    self.sp = cur;
+                    self.fresh_target = false;
+                }
+                if seq != self.last_step_seq {
+                    match self.ctl.step(&m, &self.sp, &mut self.tau[..n]) {
+                        Ok(()) => {
+                            self.have_tau = true;
+                            law_ok = true;
+                            stepped = true;
+                            self.last_step_seq = seq;
+                        }
+                        Err(e) => counters.reject(Reject::StepError, &e),
+                    }
+                } else if self.have_tau {
+                    // no new sample since the last step (timer faster than the sensor):
+                    // nothing new to send, the drive's ZOH keeps the last command
+                    return Period { publish: false, stepped: false, decision: d };
+                }
+            }
+        }
+        let law = if law_ok { Some(&self.tau[..n]) } else { None };
+        let cmd = self.sup.finish(law);
+        Period { publish: cmd.publish, stepped, decision: d }
+    }
+
+    /// The very first start: the initial target (hold the start joint configuration, or
+    /// `setpoint.initial_tool`) and the pitch kept by position setpoints.
+    fn first_start(&mut self, js: &JointSample, sb: &Mailbox<hybrid::Setpoint>, pitch: &AtomicU64) {
+        let n = self.n;
+        self.started_once = true;
+        let mut q1 = [0.0; MAX_JOINTS];
+        let q2i = self.ctl.config().q2_index().unwrap_or(n - 1);
+        let mut j = 0;
+        for i in 0..n {
+            if i != q2i {
+                q1[j] = js.q[i];
+                j += 1;
+            }
+        }
+        let (s, cur) = sb.get();
+        if s == 0 {
+            let sp = match self.initial_tool {
+                Some(t) => hybrid::Setpoint { lambda_d: cur.lambda_d, target: hybrid::Target::Tool { x: t[0], y: t[1], pitch: t[2] }, ramp_time: self.sp_ramp },
+                None => hybrid::Setpoint::joint(cur.lambda_d, &q1[..n - 1], self.sp_ramp),
+            };
+            sb.put(sp);
+        }
+        if self.keep_pitch {
+            let a = self.data.tool_rotation.column(0).into_owned();
+            let th = (-self.normal.dot(&a)).clamp(-1.0, 1.0).asin();
+            pitch.store(th.to_bits(), Ordering::Relaxed);
+            tracing::info!(pitch = th, "position setpoints keep the start pitch");
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn control_loop(
+    mut lp: Loop, plane: arm::Plane, p: ControllerParams, pitch: Arc<AtomicU64>, cmd_pub: Publisher<Float64MultiArrayOut>,
+    stop: Arc<AtomicBool>, stats: Arc<Stats>, jb: Arc<Mailbox<JointSample>>, wb: Arc<Mailbox<WrenchSample>>,
+    sb: Arc<Mailbox<hybrid::Setpoint>>, snap_box: Arc<Mailbox<Snapshot>>, rearm: Arc<AtomicBool>,
+) -> Result<(), String> {
+    apply_rt(&p)?;
+    let n = lp.n;
     let period_ns = (1e9 / p.rate_hz).round() as i64;
-    let max_age_ns = (p.max_age * 1e9) as i64;
     let lockstep = p.trigger == "measurement";
+    // lock-step: wake at least every half watchdog age so a dead publisher is seen
+    let wait_timeout = Duration::from_nanos(((p.max_age * 0.5 * 1e9) as u64).clamp(1_000_000, 100_000_000));
     let mut ticker = Ticker::new(period_ns, rt::now_ns());
-    let mut tau = [0.0; MAX_JOINTS];
     let mut out = Float64MultiArrayOut::default();
     let mut last_seq = 0u64;
-    let mut last_t = f64::NEG_INFINITY;
-    let mut have_tau = false;
     let mut snap = Snapshot { n, ..Default::default() };
-    let mut sp_seen = 0u64;
-    let mut sp = hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp);
     let state_every = if p.state_rate > 0.0 { ((p.rate_hz / p.state_rate).round() as u64).max(1) } else { u64::MAX };
+    let state_every_ns = if p.state_rate > 0.0 { (1e9 / p.state_rate) as i64 } else { i64::MAX };
+    let mut last_snap_ns = 0i64;
     let mut k: u64 = 0;
-    let mut fresh_target = false;
+    let mut published_any = false;
+    let mut last_state = safety::State::Inactive;
     while !stop.load(Ordering::Relaxed) {
-        let (wake_ns, late_ns, js) = if lockstep {
-            let (seq, js) = jb.wait_newer(last_seq, Duration::from_millis(100));
-            if seq == last_seq {
-                continue;
+        let (wake_ns, late_ns) = if lockstep {
+            let (seq, js) = jb.wait_newer(last_seq, wait_timeout);
+            if seq != last_seq {
+                // the wrench of the same sample (published just before the joint state)
+                let mut w = wb.get();
+                let t_wait = rt::now_ns();
+                while w.1.stamp < js.stamp && rt::now_ns() - t_wait < 20_000_000 {
+                    w = wb.wait_newer(w.0, Duration::from_millis(2));
+                }
+                last_seq = seq;
             }
-            // the wrench of the same sample (published just before the joint state)
-            let mut w = wb.get();
-            let t_wait = rt::now_ns();
-            while w.1.stamp < js.stamp && rt::now_ns() - t_wait < 20_000_000 {
-                w = wb.wait_newer(w.0, Duration::from_millis(2));
-            }
-            last_seq = seq;
-            (js.arrival_ns, 0, (seq, js))
+            (rt::now_ns(), 0)
         } else {
             let (deadline, late) = ticker.wait();
             stats.overruns.store(ticker.overruns, Ordering::Relaxed);
             stats.lateness.record(late);
-            (deadline + late, late, jb.get())
+            (deadline + late, late)
         };
-        let (seq, js) = js;
-        if seq == 0 {
-            continue; // nothing received yet
-        }
+        let (seq, js) = jb.get();
         let (_, w) = wb.get();
         let now = rt::now_ns();
-        let age = now - js.arrival_ns;
-        let stale = age > max_age_ns || (w.arrival_ns > 0 && now - w.arrival_ns > max_age_ns) || w.arrival_ns == 0;
-        snap.stale = stale;
-        if stale {
-            // Watchdog (issue 5 widens this): never switch on old data; the last torque
-            // stays applied by the ZOH of the receiver.
+        let rq = rearm.swap(false, Ordering::Relaxed);
+        let t0 = now;
+        let per = lp.period(now, seq, &js, &w, rq, &sb, &pitch, &stats.counters);
+        let st = per.decision.state;
+        if st != last_state {
+            match st {
+                safety::State::Faulted(f) => tracing::error!(fault = f.name(), reaction = %p.reaction, "safety: FAULTED ({}); re-arm on hybrid_smc/rearm needed", f.name()),
+                safety::State::Running => tracing::info!(from = last_state.name(), "safety: running"),
+                other => tracing::warn!(from = last_state.name(), "safety: {}", other.name()),
+            }
+            last_state = st;
+        }
+        if rq && !matches!(st, safety::State::Running) {
+            if let Some(r) = lp.sup.last_refusal() {
+                tracing::warn!(reason = r.name(), "re-arm refused");
+            }
+        }
+        if !matches!(st, safety::State::Running | safety::State::Inactive) {
             stats.counters.count(Reject::Stale);
-            continue;
         }
-        if js.stamp <= last_t {
-            continue; // no new sample since the last step (timer faster than the sensor)
-        }
-        // λ along the normal from the sensor-frame force
-        let fs = Vector3::new(w.force[0], w.force[1], w.force[2]);
-        arm::forward_kinematics(&model, &mut data, &js.q[..n]);
-        let fw = if sensor_frame { data.tool_rotation * tool_r_sensor * fs } else { fs };
-        let lambda = normal.dot(&fw);
-        let m = hybrid::Measurement {
-            t: js.stamp,
-            q: &js.q[..n],
-            v: &js.v[..n],
-            lambda,
-            effort: if js.has_effort { Some(&js.effort[..n]) } else { None },
-        };
-        if !ctl.is_started() {
-            if let Err(e) = ctl.start(&m) {
-                stats.counters.reject(Reject::StepError, &e);
-                continue;
-            }
-            // initial target: hold the joint configuration at start
-            let mut q1 = [0.0; MAX_JOINTS];
-            let q2i = ctl.config().q2_index().unwrap_or(n - 1);
-            let mut j = 0;
-            for i in 0..n {
-                if i != q2i {
-                    q1[j] = js.q[i];
-                    j += 1;
-                }
-            }
-            let (s, cur) = sb.get();
-            if s == 0 {
-                sp = if p.initial_tool.len() == 3 {
-                    let t = &p.initial_tool;
-                    hybrid::Setpoint { lambda_d: cur.lambda_d, target: hybrid::Target::Tool { x: t[0], y: t[1], pitch: t[2] }, ramp_time: p.sp_ramp }
-                } else {
-                    hybrid::Setpoint::joint(cur.lambda_d, &q1[..n - 1], p.sp_ramp)
-                };
-                sb.put(sp);
-            }
-            fresh_target = true;
-            if p.keep_pitch {
-                let a = data.tool_rotation.column(0).into_owned();
-                let th = (-normal.dot(&a)).clamp(-1.0, 1.0).asin();
-                pitch.store(th.to_bits(), Ordering::Relaxed);
-                tracing::info!(pitch = th, "position setpoints keep the start pitch");
-            }
-        }
-        let (s, cur) = sb.get();
-        if s != sp_seen || fresh_target {
-            sp_seen = s;
-            sp = cur;
-            fresh_target = false;
-        }
-        let t0 = rt::now_ns();
-        match ctl.step(&m, &sp, &mut tau[..n]) {
-            Ok(()) => {
-                last_t = js.stamp;
-                have_tau = true;
-            }
-            Err(e) => {
-                stats.counters.reject(Reject::StepError, &e);
-                if !have_tau {
-                    continue;
-                }
-            }
-        }
-        if have_tau && validate::finite(&tau[..n]) {
-            out.data.set(&tau[..n]);
+        if per.publish {
+            out.data.set(lp.sup.last_command().tau());
             let _ = cmd_pub.publish(out);
+            published_any = true;
         }
         let done = rt::now_ns();
         let compute = done - wake_ns.min(t0);
-        stats.compute.record(compute);
-        stats.age.record(done - js.arrival_ns);
-        k += 1;
-        stats.steps.store(k, Ordering::Relaxed);
-        if k % state_every == 0 {
-            snap.diag = *ctl.diagnostics();
-            snap.started = true;
+        if per.stepped {
+            stats.compute.record(compute);
+            stats.age.record(done - js.arrival_ns);
+            k += 1;
+            stats.steps.store(k, Ordering::Relaxed);
+        }
+        // state snapshot: every state_every steps while running, by time otherwise
+        let due = if per.stepped { k % state_every == 0 } else { done - last_snap_ns >= state_every_ns };
+        if due && (seq != 0 || done - last_snap_ns >= state_every_ns) {
+            last_snap_ns = done;
+            snap.diag = *lp.ctl.diagnostics();
+            snap.started = lp.ctl.is_started();
+            snap.stale = !matches!(st, safety::State::Running);
+            snap.safety = Some(lp.sup.status());
             snap.q[..n].copy_from_slice(&js.q[..n]);
-            snap.tool = [data.tool_position.x, data.tool_position.y, data.tool_position.z];
-            snap.target = match sp.target {
+            let d = lp.data();
+            snap.tool = [d.tool_position.x, d.tool_position.y, d.tool_position.z];
+            snap.target = match lp.setpoint().target {
                 hybrid::Target::Tool { x, y, .. } => [x, y, plane.offset],
                 _ => [f64::NAN; 3],
             };
+            snap.lambda = lp.lambda;
+            let c = lp.sup.last_command();
+            snap.cmd[..n].copy_from_slice(c.tau());
             snap.lateness_ns = late_ns;
             snap.compute_ns = compute;
-            snap.age_ns = done - js.arrival_ns;
+            snap.age_ns = if seq != 0 { done - js.arrival_ns } else { 0 };
             snap.stamp = js.stamp;
             snap_box.put(snap);
         }
     }
+    // SIGINT/SIGTERM: the supervisor's final command, then a clean exit
+    let c = *lp.sup.shutdown();
+    if c.publish && published_any {
+        out.data.set(c.tau());
+        let _ = cmd_pub.publish(out);
+        tracing::info!(tau = ?c.tau(), source = ?c.source, "final shutdown command published");
+        // let the reliable writer hand the sample out before the participant goes away
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    snap.safety = Some(lp.sup.status());
+    snap_box.put(snap);
     Ok(())
 }
 
@@ -729,19 +1054,11 @@ fn reporter(
             seen = seq;
             let d = &s.diag;
             let n = d.n.max(s.n);
-            let phase_code = if !s.started {
-                phase::WAITING
-            } else if s.stale {
-                phase::STALE
-            } else if d.phase == hybrid::Phase::Sliding {
-                phase::SLIDING
-            } else {
-                phase::REACHING
-            };
+            let (phase_code, phase_name) = phase_of(&s);
             let msg = ControllerState {
                 header: msgs::Header { stamp: msgs::Time::from_secs(s.stamp), frame_id: "world".into() },
                 phase: phase_code,
-                phase_name: phase::NAMES[phase_code as usize].into(),
+                phase_name,
                 s1: d.s1[..d.n1.min(MAX_JOINTS)].to_vec(),
                 s2: d.s2,
                 lambda: d.lambda,
@@ -791,13 +1108,32 @@ fn reporter(
                 values.push(kv(&format!("rejected.{}", r.name()), stats.counters.get(r).to_string()));
             }
             let (_, s) = snap.get();
-            let (level, message) = if !s.started {
-                (1u8, "waiting for joint_states and wrench".to_string())
-            } else if s.stale {
-                (2u8, "measurements stale: torque frozen".to_string())
-            } else {
-                (0u8, "running".to_string())
+            let (level, message) = match s.safety.map(|x| x.state) {
+                None | Some(safety::State::Inactive) => (1u8, "waiting for joint_states and wrench".to_string()),
+                Some(safety::State::Running) => (0u8, "running".to_string()),
+                Some(safety::State::Armed) => (1u8, "armed: holding, waiting for a re-arm request (hybrid_smc/rearm)".to_string()),
+                Some(safety::State::ContactLost) => (1u8, "contact lost: holding without force action".to_string()),
+                Some(safety::State::Faulted(f)) => {
+                    let r = match f {
+                        safety::Fault::JointStatesStale | safety::Fault::WrenchStale => p.reaction.as_str(),
+                        _ => "hold",
+                    };
+                    (2u8, format!("faulted: {} (reaction {r}); re-arm on hybrid_smc/rearm with fresh data", f.name()))
+                }
+                Some(safety::State::Stopped) => (1u8, "stopped".to_string()),
             };
+            if let Some(st) = s.safety {
+                values.push(kv("safety.state", st.state.name().to_string()));
+                values.push(kv("safety.fault", st.state.fault().map(|f| f.name()).unwrap_or("").to_string()));
+                values.push(kv("safety.last_rearm_refusal", st.last_refusal.map(|r| r.name()).unwrap_or("").to_string()));
+                values.push(kv("safety.contact_established", st.contact_established.to_string()));
+                values.push(kv("safety.joint_age_ms", if st.joint_age_ns == i64::MAX { "inf".into() } else { format!("{:.1}", st.joint_age_ns as f64 * 1e-6) }));
+                values.push(kv("safety.wrench_age_ms", if st.wrench_age_ns == i64::MAX { "inf".into() } else { format!("{:.1}", st.wrench_age_ns as f64 * 1e-6) }));
+                let rx = stats.stamps.snapshot();
+                for ((name, v), (_, r)) in st.counters.iter().zip(rx.iter()) {
+                    values.push(kv(&format!("safety.{name}"), (v + r).to_string()));
+                }
+            }
             let _ = diag_pub.publish(DiagnosticArray {
                 header: msgs::Header { stamp: msgs::Time::now(), frame_id: String::new() },
                 status: vec![DiagnosticStatus {
@@ -809,6 +1145,28 @@ fn reporter(
                 }],
             });
         }
+    }
+}
+
+/// `/hybrid_smc/state` phase code and name from the snapshot: the law phase while the
+/// supervisor is `running`, else the safety state (code STALE; the name says which:
+/// `waiting`, `armed`, `holding:contact_lost`, `faulted:<fault>`, `stopped`).
+pub fn phase_of(s: &Snapshot) -> (u8, String) {
+    match s.safety.map(|x| x.state) {
+        None | Some(safety::State::Inactive) => (phase::WAITING, "waiting".into()),
+        Some(safety::State::Running) => {
+            if !s.started {
+                (phase::WAITING, "waiting".into())
+            } else if s.diag.phase == hybrid::Phase::Sliding {
+                (phase::SLIDING, "sliding".into())
+            } else {
+                (phase::REACHING, "reaching".into())
+            }
+        }
+        Some(safety::State::Armed) => (phase::STALE, "armed".into()),
+        Some(safety::State::ContactLost) => (phase::STALE, "holding:contact_lost".into()),
+        Some(safety::State::Faulted(f)) => (phase::STALE, format!("faulted:{}", f.name())),
+        Some(safety::State::Stopped) => (phase::STALE, "stopped".into()),
     }
 }
 

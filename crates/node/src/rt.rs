@@ -234,3 +234,54 @@ mod tests {
         assert_eq!(h.total().count, 100);
     }
 }
+
+/// Parses a CPU list like `0,2-3` (Linux cpuset syntax) into CPU numbers.
+pub fn parse_cpu_list(s: &str) -> Result<Vec<usize>, String> {
+    let mut out = Vec::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (a, b) = match part.split_once('-') {
+            Some((a, b)) => (a.trim(), b.trim()),
+            None => (part, part),
+        };
+        let a: usize = a.parse().map_err(|_| format!("'{part}' is not a CPU number or range (e.g. 0,2-3)"))?;
+        let b: usize = b.parse().map_err(|_| format!("'{part}' is not a CPU number or range (e.g. 0,2-3)"))?;
+        if a > b || b >= 1024 {
+            return Err(format!("'{part}': allowed CPUs are 0..1023, ranges low-high"));
+        }
+        out.extend(a..=b);
+    }
+    if out.is_empty() {
+        return Err(format!("'{s}': empty CPU list"));
+    }
+    Ok(out)
+}
+
+/// Pins the calling thread to `cpus`; Err says why the system refused.
+pub fn set_affinity(cpus: &[usize]) -> Result<(), String> {
+    // SAFETY: cpu_set_t is plain data; sched_setaffinity on the calling thread.
+    let r = unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        for &c in cpus {
+            libc::CPU_SET(c, &mut set);
+        }
+        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
+    };
+    if r == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error().to_string())
+    }
+}
+
+#[cfg(test)]
+mod cpu_list_tests {
+    use super::parse_cpu_list;
+    #[test]
+    fn cpu_lists() {
+        assert_eq!(parse_cpu_list("0,2-3").unwrap(), vec![0, 2, 3]);
+        assert_eq!(parse_cpu_list("1").unwrap(), vec![1]);
+        assert!(parse_cpu_list("3-1").is_err());
+        assert!(parse_cpu_list("x").is_err());
+        assert!(parse_cpu_list("").is_err());
+    }
+}
