@@ -180,11 +180,24 @@ class Rig:
         # picked up: the restarted controller steps on the running simulator's data and commands it
         end = t_restart + a.converge_timeout
         picked = False
+        # The simulator applied the last torque while no controller ran, so the arm may be
+        # moving beyond the URDF limits when the new controller starts: its supervisor then
+        # holds (faulted:joint_velocity_limit / position_limit) and needs a re-arm, never
+        # resumes by itself. Re-arm every 0.5 s while it reports a safety state.
+        last_rearm = 0.0
+        safety_states = set()
         while time.monotonic() < end and not picked:
             s = self.dm.latest_state()
             picked = bool(s and s[0] > t_restart and s[1] in RUNNING and s[2].steps > 100
                           and self.tm.count_since(t_restart) > 100)
+            if s and s[0] > t_restart and s[1] not in RUNNING and s[1] != "waiting":
+                safety_states.add(s[1])
+                if time.monotonic() - last_rearm > 0.5:
+                    self.rearm_w.write(F.Empty())
+                    last_rearm = time.monotonic()
             time.sleep(0.05)
+        if safety_states:
+            print(f"  info restarted controller reported {sorted(safety_states)} before running (re-armed)", flush=True)
         self.check(picked, "restarted controller picks up the running simulator (running phase, > 100 steps, "
                            f"{self.tm.count_since(t_restart)} torques) without a simulator restart")
         if a.require_reconverge:
