@@ -330,6 +330,9 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     let mut started = !p.wait_for_command;
     publish(&mut simu, &mut meas, &tau, &mut js);
     let mut last_log = rt::now_ns();
+    // lock-step round trip: joint state published -> command computed from it received
+    let rtt = rt::Hist::new();
+    let mut t_pub = rt::now_ns();
     while !stop.load(Ordering::Relaxed) {
         if reset_req.swap(false, Ordering::SeqCst) {
             match simu.reset(&q0, &vec![0.0; n]) {
@@ -348,8 +351,10 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
                 let (seq, c) = cmd_box.wait_newer(last_seq, Duration::from_secs_f64(p.lockstep_timeout));
                 if seq == last_seq {
                     publish(&mut simu, &mut meas, &tau, &mut js); // lost sample or no controller yet
+                    t_pub = rt::now_ns();
                     continue;
                 }
+                rtt.record(rt::now_ns() - t_pub);
                 (seq, c)
             }
             "fast" => {
@@ -375,6 +380,7 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
             }
         }
         publish(&mut simu, &mut meas, &tau, &mut js);
+        t_pub = rt::now_ns();
         if rt::now_ns() - last_log > 5_000_000_000 {
             last_log = rt::now_ns();
             tracing::debug!(t = simu.time(), lambda = simu.lambda(), "sim");
@@ -383,5 +389,12 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     stop.store(true, Ordering::SeqCst);
     let _ = rx.join();
     let _ = spinner.join();
+    if let Ok(path) = std::env::var("HYBRID_SMC_SIM_BENCH_REPORT") {
+        let r = rtt.total();
+        let (rss, cpu) = rt::rss_and_cpu();
+        let _ = std::fs::write(path, format!(
+            "{{\"lockstep_round_trip_us\": {{\"count\": {}, \"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {rss:.1}, \"cpu_s\": {cpu:.3}, \"sim_time_s\": {}}}\n",
+            r.count, r.p50_us, r.p99_us, r.max_us, simu.time()));
+    }
     Ok(())
 }
