@@ -80,7 +80,7 @@ class Rig:
         print("  $ " + " ".join(cmd), flush=True)
         return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
 
-    def wait_converged(self, timeout, what):
+    def wait_converged(self, timeout, what, required=True):
         """A running phase for the whole last 0.5 s, λd constant (≥ 1 N, ramp done), |mean(λ − λd)| < force_tol, rms < rms_tol."""
         end = time.monotonic() + timeout
         t_start = time.monotonic()
@@ -100,7 +100,11 @@ class Rig:
                     return self.check(True, f"{what}: converged in {now - t_start:.2f} s (phase {win[-1][1]}, "
                                             f"|mean(λ−λd)| {err:.3f} N, rms {rms:.3f} N over 0.5 s, λd {win[-1][3]:.1f} N)")
             time.sleep(0.05)
-        return self.check(False, f"{what}: no convergence within {timeout} s (last phase, |mean(λ−λd)|, rms, λd: {last})")
+        msg = f"{what}: no convergence within {timeout} s (last phase, |mean(λ−λd)|, rms, λd: {last})"
+        if not required:
+            print("  info " + msg, flush=True)
+            return False
+        return self.check(False, msg)
 
     def js_rate(self, window):
         now = time.monotonic()
@@ -192,9 +196,8 @@ class Rig:
         else:
             # the drive (simulator) held the last torque while no controller ran (no command
             # watchdog on the sim side): the arm may have moved far; report, do not assert
-            ok = self.wait_converged(min(10.0, a.converge_timeout), "restarted controller (informative)")
+            ok = self.wait_converged(min(10.0, a.converge_timeout), "restarted controller (informative)", required=False)
             if not ok:
-                self.failures.pop()
                 print("  info the arm drifted under the held last torque while the controller was dead; "
                       "see docs/SAFETY.md (simulator command watchdog)", flush=True)
 
