@@ -48,6 +48,7 @@ param_table! {
     control_period: f64 = "control_period", Double, "0.001", Check::Above(0.0, 1.0), false, "Sim time advanced per command in lockstep mode (s)";
     lockstep_timeout: f64 = "lockstep_timeout", Double, "0.05", Check::Above(0.0, 10.0), false, "Lockstep: republish the state if no command arrives within this (s, wall clock)";
     wait_for_command: bool = "wait_for_command", Bool, "true", Check::Any, false, "Hold time at 0 (publishing) until the first command arrives";
+    command_timeout: f64 = "command_timeout", Double, "0.0", Check::Range(0.0, 10.0), false, "Drive-side command watchdog (realtime mode): no new command for this long (s, wall clock) → gravity-compensated joint hold at the q of the timeout (simulated model, PD gains derived like the controller's hold reaction) until the next command; 0 = off (the last command stays applied)";
     urdf: String = "urdf", Str, "config/arm4dof.urdf", Check::NonEmpty, false, "URDF of the arm";
     tool_frame: String = "tool_frame", Str, "tool0", Check::NonEmpty, false, "URDF frame of the tool tip";
     plane_normal: Vec<f64> = "plane.normal", DoubleArray, "[0.0, 0.0, 1.0]", Check::Range(-1.0, 1.0), false, "Plane unit normal (world), from the surface toward the arm";
@@ -330,6 +331,22 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     let mut started = !p.wait_for_command;
     publish(&mut simu, &mut meas, &tau, &mut js);
     let mut last_log = rt::now_ns();
+    // drive-side command watchdog (realtime mode only)
+    let cmd_timeout_ns = if p.mode == "realtime" && p.command_timeout > 0.0 { (p.command_timeout * 1e9) as i64 } else { i64::MAX };
+    let hold_gains = if cmd_timeout_ns < i64::MAX {
+        let mut sc = safety::SafetyConfig::default();
+        sc.period_s = 1.0 / p.rate_hz;
+        sc.hold.bandwidth_rad_s = sc.hold.bandwidth_rad_s.min(0.2 * p.rate_hz);
+        let sup = safety::Supervisor::new(&sc, &model).map_err(|e| format!("command_timeout hold gains: {e}"))?;
+        let (kp, kd) = sup.hold_gains();
+        Some((kp.to_vec(), kd.to_vec()))
+    } else {
+        None
+    };
+    let mut hold_data = arm::Data::new(&model);
+    let mut last_cmd_ns = rt::now_ns();
+    let mut holding = false;
+    let mut q_hold = vec![0.0; n];
     // lock-step round trip: joint state published -> command computed from it received
     let rtt = rt::Hist::new();
     let mut t_pub = rt::now_ns();
@@ -370,6 +387,23 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
             last_seq = seq;
             tau.copy_from_slice(cmd.as_slice());
             started = true;
+            last_cmd_ns = rt::now_ns();
+            if holding {
+                holding = false;
+                tracing::info!("command watchdog: commands are back, hold released");
+            }
+        } else if let Some((kp, kd)) = &hold_gains {
+            if started && rt::now_ns() - last_cmd_ns > cmd_timeout_ns {
+                if !holding {
+                    holding = true;
+                    q_hold.copy_from_slice(&meas.q);
+                    tracing::warn!(timeout_s = p.command_timeout, q = ?q_hold, "command watchdog: no command, holding the joints (gravity-compensated PD)");
+                }
+                let g = arm::compute_gravity(&model, &mut hold_data, &q_hold);
+                for i in 0..n {
+                    tau[i] = g[i] + kp[i] * (q_hold[i] - meas.q[i]) - kd[i] * meas.v[i];
+                }
+            }
         }
         if started {
             if let Err(e) = simu.advance(&tau, step_period) {

@@ -1,6 +1,4 @@
 #!/usr/bin/env bash
-# PENDING (fails with the current node; move to tests/e2e/ once the node integrates
-# crates/safety — see tests/python/pending/README.md and docs/SAFETY.md "Wiring").
 # Fault test (issue 5), real processes under netns-run: SIGKILL the simulator mid-run →
 # the controller reports its safe reaction within 2× the watchdog age; restart the
 # simulator → no silent resume, re-arm on /hybrid_smc/rearm (std_msgs/Empty), converge
@@ -18,7 +16,7 @@ fail() { echo "fault_kill_restart.sh: FAIL: $*" >&2; exit 1; }
 LOGDIR=$(mktemp -d /tmp/fault_kr.XXXXXX)
 set +e
 timeout --kill-after=10 150 "$NETNS_RUN" "$PY" "$ROOT/tests/python/fault_kill_restart.py" --bin "$BIN" \
-  --parts sim,controller --logdir "$LOGDIR" "$@"
+  --parts sim,controller --logdir "$LOGDIR" --sim-arg=-p --sim-arg=command_timeout:=0.1 "$@"
 rc=$?
 set -e
 if [ $rc -ne 0 ]; then
