@@ -1,0 +1,190 @@
+//! The controller's per-period work (`node::controller::Loop::period`: FK for λ, the
+//! safety supervisor, the law, the clamps) allocates nothing — on the nominal path and
+//! on every rejection / fault path: no new sample, stale data (watchdog), refused
+//! re-arm, accepted re-arm (bumpless law restart), NaN input, velocity limit, and the
+//! shutdown command. A counting global allocator around each call.
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::AtomicU64;
+
+use node::controller::{self, Loop, WrenchSample};
+use node::dds::Mailbox;
+use node::validate::{Counters, JointSample};
+
+struct Counting;
+
+thread_local! {
+    static ACTIVE: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc_zeroed(l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        bump();
+        unsafe { System.realloc(p, l, n) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+}
+
+fn bump() {
+    let _ = ACTIVE.try_with(|a| {
+        if a.get() {
+            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+        }
+    });
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    COUNT.with(|c| c.set(0));
+    ACTIVE.with(|a| a.set(true));
+    let r = f();
+    ACTIVE.with(|a| a.set(false));
+    (COUNT.with(|c| c.get()), r)
+}
+
+const MS: i64 = 1_000_000;
+
+struct Rig {
+    lp: Loop,
+    sb: Mailbox<hybrid::Setpoint>,
+    pitch: AtomicU64,
+    counters: Counters,
+    js: JointSample,
+    w: WrenchSample,
+    seq: u64,
+    now: i64,
+    t: f64,
+}
+
+impl Rig {
+    fn new() -> Rig {
+        let urdf = format!("{}/../../config/arm4dof.urdf", env!("CARGO_MANIFEST_DIR"));
+        let args: Vec<String> = ["--ros-args", "-p", &format!("urdf:={urdf}")].iter().map(|s| s.to_string()).collect();
+        let (_ra, p, cfg, model, plane) = controller::configure(&args).unwrap_or_else(|(m, _)| panic!("{m}"));
+        let ctl = hybrid::Controller::new(cfg.clone(), Some(model.clone()), plane).unwrap();
+        let sup = safety::Supervisor::new(&controller::safety_config(&p, &cfg), &model).unwrap();
+        let lp = Loop::new(ctl, sup, model, &plane, &p);
+        let mut js = JointSample { n: 4, ..Default::default() };
+        js.q[..4].copy_from_slice(&[0.0, -0.5, 1.6, -0.1]);
+        js.has_effort = true;
+        js.effort[..4].copy_from_slice(&[0.0, -20.0, -5.0, -0.3]);
+        Rig {
+            lp,
+            sb: Mailbox::new(hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp)),
+            pitch: AtomicU64::new(0),
+            counters: Counters::default(),
+            js,
+            w: WrenchSample { stamp: 0.0, arrival_ns: 0, force: [0.0, 0.0, -10.0] },
+            seq: 0,
+            now: 1_000 * MS,
+            t: 0.0,
+        }
+    }
+    /// One period; `fresh`: a new sample arrived just now.
+    fn period(&mut self, fresh: bool, rearm: bool) -> (usize, safety::State, bool) {
+        self.now += MS;
+        if fresh {
+            self.t += 0.001;
+            self.seq += 1;
+            self.js.stamp = self.t;
+            self.js.arrival_ns = self.now;
+            self.w.stamp = self.t;
+            self.w.arrival_ns = self.now;
+        }
+        let (sb, pitch, counters) = (&self.sb, &self.pitch, &self.counters);
+        let (lp, js, w, seq, now) = (&mut self.lp, &self.js, &self.w, self.seq, self.now);
+        let (n, per) = allocations(|| lp.period(now, seq, js, w, rearm, sb, pitch, counters));
+        let c = self.lp.sup.last_command();
+        assert!(c.tau().iter().all(|x| x.is_finite()), "non-finite command {:?}", c.tau());
+        (n, per.decision.state, per.publish)
+    }
+}
+
+#[test]
+fn control_period_allocates_nothing_on_any_path() {
+    let mut r = Rig::new();
+    let mut total = 0;
+    // nominal: start (bumpless), then stepping
+    for _ in 0..50 {
+        let (n, st, publish) = r.period(true, false);
+        total += n;
+        assert_eq!(st, safety::State::Running);
+        assert!(publish);
+    }
+    // timer faster than the sensor: no new sample → nothing to publish
+    let (n, st, publish) = r.period(false, false);
+    total += n;
+    assert_eq!(st, safety::State::Running);
+    assert!(!publish);
+    // watchdog: no data for 100 periods → faulted, hold torque keeps flowing
+    let mut faulted = false;
+    for _ in 0..100 {
+        let (n, st, publish) = r.period(false, false);
+        total += n;
+        if let safety::State::Faulted(f) = st {
+            assert_eq!(f, safety::Fault::JointStatesStale);
+            assert!(publish, "the reaction's torque is published while faulted");
+            faulted = true;
+        }
+    }
+    assert!(faulted, "stale data must latch the fault");
+    // re-arm refused while stale
+    let (n, st, _) = r.period(false, true);
+    total += n;
+    assert!(matches!(st, safety::State::Faulted(_)));
+    assert_eq!(r.lp.sup.last_refusal(), Some(safety::RearmRefusal::JointStatesStale));
+    // fresh data alone: no silent resume
+    for _ in 0..10 {
+        let (n, st, _) = r.period(true, false);
+        total += n;
+        assert!(matches!(st, safety::State::Faulted(_)));
+    }
+    // re-arm with fresh data → running, law restarted
+    let (n, st, _) = r.period(true, true);
+    total += n;
+    assert_eq!(st, safety::State::Running);
+    for _ in 0..20 {
+        let (n, _, _) = r.period(true, false);
+        total += n;
+    }
+    // NaN sample (the receiver rejects these; the supervisor is the second line)
+    r.js.q[1] = f64::NAN;
+    for _ in 0..5 {
+        let (n, _, _) = r.period(true, false);
+        total += n;
+    }
+    // the law refuses NaN → after limits.law_failures_to_fault periods: law_failure (hold)
+    assert_eq!(r.lp.sup.state(), safety::State::Faulted(safety::Fault::LawFailure));
+    r.js.q[1] = -0.5;
+    let (n, st, _) = r.period(true, true);
+    total += n;
+    assert_eq!(st, safety::State::Running);
+    // velocity limit → faulted (hold)
+    r.js.v[0] = 100.0;
+    let (n, st, publish) = r.period(true, false);
+    total += n;
+    assert!(matches!(st, safety::State::Faulted(safety::Fault::VelocityLimit { .. })), "{st:?}");
+    assert!(publish);
+    r.js.v[0] = 0.0;
+    for _ in 0..5 {
+        let (n, _, _) = r.period(true, false);
+        total += n;
+    }
+    let (n, _) = allocations(|| *r.lp.sup.shutdown());
+    total += n;
+    assert_eq!(total, 0, "the control period allocated {total} times");
+    assert!(r.lp.sup.counters().get(safety::Counter::JointInputInvalid) > 0);
+}
