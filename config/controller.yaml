@@ -30,6 +30,10 @@ hybrid_smc_controller:
       force_max: 60.0
       workspace: [0.2, 0.8, -0.4, 0.4]  # accepted tool targets [x_min, x_max, y_min, y_max], m
       ramp_time_min: 0.0
+      check_joint_limits: true      # URDF position/velocity limits → hold
+      position_margin: 0.05         # rad inside each URDF limit
+      velocity_factor: 1.0          # × URDF velocity
+      law_failures_to_fault: 3
     setpoint:
       force: 10.0                   # λd at start, N
       ramp_time: 0.3                # s, for setpoints that give none
@@ -41,7 +45,25 @@ hybrid_smc_controller:
       frame_id: ""                  # accept any header.frame_id
       sensor_rpy: [0.0, 0.0, 0.0]
     watchdog:
-      max_age: 0.05                 # s
+      max_age: 0.05                 # s: older joint states / wrench → fault (safe reaction)
+      reaction: hold                # hold | freeze_last_torque | zero_torque
+      check_wrench: true
+    safety:
+      auto_arm: true                # start controlling on the first fresh data (else hold until re-arm)
+      shutdown: gravity             # SIGINT/SIGTERM final command: gravity | zero | freeze_last_torque
+    hold:
+      kp: []                        # [] = derived from bandwidth_rad_s (docs/SAFETY.md)
+      kd: []
+      bandwidth_rad_s: 30.0
+    contact:
+      enabled: true                 # λ < contact_threshold for loss_time_s → hold, no force action
+      loss_time_s: 0.05
+      regain_time_s: 0.05
+      resume: auto                  # auto | rearm
+    stamps:
+      max_future_s: 0.5
+      max_past_s: 1.0
+      resync_after: 20              # backwards stamps of a stale stream before a new time base is accepted
     state_rate_hz: 100.0
     diagnostics_rate_hz: 1.0
     rt:
