@@ -10,8 +10,8 @@
 # Every step has a timeout. Exit 0 pass, 1 fail, 77 no Docker engine.
 #   tests/docker/run.sh [--fake]    --fake: stand-in Python nodes (harness self-test)
 # Environment: HSMC_TEST_MODE=realtime|lockstep (default realtime, as `compose up` runs),
-#   HSMC_TEST_FORCE (new force setpoint, default 15 N), HSMC_TEST_REQUIRE_SAFE=1 (fail,
-#   instead of warn, when the controller shows no safe state with the sim stopped),
+#   HSMC_TEST_FORCE (new force setpoint, default 15 N), HSMC_TEST_REQUIRE_SAFE (default 1: fail,
+#   instead of warn, when the controller shows no safe state with the sim stopped; 0 = warn),
 #   HSMC_TEST_REARM_TOPIC (std_msgs/Empty topic that re-arms the controller when fresh data
 #   are back and it is still in its safe state; default /hybrid_smc/rearm, empty = never),
 #   HSMC_TEST_COMPOSE_EXTRA (more compose override files), HSMC_SIM_ARGS /
@@ -147,7 +147,7 @@ case $rc in
   0) safe_verdict="safe state shown";;
   3) safe_verdict="NO SAFE STATE VISIBLE (controller alive and publishing, but /hybrid_smc/state and /diagnostics do not show a safe state)"
      log "WARNING: $safe_verdict"
-     [ "${HSMC_TEST_REQUIRE_SAFE:-0}" = 1 ] && fail "controller shows no safe state after the sim stopped";;
+     [ "${HSMC_TEST_REQUIRE_SAFE:-1}" = 1 ] && fail "controller shows no safe state after the sim stopped";;
   *) fail "safe-reaction check failed (rc $rc)";;
 esac
 t_safe=$(( $(date +%s) - t2 ))
