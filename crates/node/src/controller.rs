@@ -23,7 +23,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::{Matrix3, Vector3};
-use ros2_client::{NodeOptions, Publisher, Subscription};
+use ros2_client::{Publisher, Subscription};
 use rustdds::mio1::{Events, Interest, Poll, Token};
 
 use crate::dds::{self, Mailbox};
@@ -126,6 +126,11 @@ fn usage() -> String {
 
 /// Parses the command line and the parameters; Err = (message, exit code).
 pub fn configure(args: &[String]) -> Result<(RosArgs, ControllerParams, hybrid::ControllerConfig, arm::Model, arm::Plane), (String, u8)> {
+    configure_values(args).map(|(a, p, c, m, pl, _)| (a, p, c, m, pl))
+}
+
+#[allow(clippy::type_complexity)]
+fn configure_values(args: &[String]) -> Result<(RosArgs, ControllerParams, hybrid::ControllerConfig, arm::Model, arm::Plane, params::Values), (String, u8)> {
     let ra = RosArgs::parse(args).map_err(|e| (format!("{e}\n{}", usage()), 2))?;
     for o in &ra.other {
         match o.as_str() {
@@ -140,7 +145,7 @@ pub fn configure(args: &[String]) -> Result<(RosArgs, ControllerParams, hybrid::
     let vals = params::resolve(CONTROLLER_PARAMS, &ra, &fqn, "").map_err(|e| (e.to_string(), 2))?;
     let p = ControllerParams::from_values(&vals).map_err(|e| (e.to_string(), 2))?;
     let (cfg, model, plane) = build_config(&p).map_err(|e| (e, 2))?;
-    Ok((ra, p, cfg, model, plane))
+    Ok((ra, p, cfg, model, plane, vals))
 }
 
 pub(crate) fn fqn(ra: &RosArgs, default: &str) -> String {
@@ -255,7 +260,7 @@ fn rpy(r: &[f64]) -> Matrix3<f64> {
 
 pub fn controller_main(args: Vec<String>) -> ExitCode {
     crate::init_logging();
-    let (ra, p, cfg, model, plane) = match configure(&args) {
+    let (ra, p, cfg, model, plane, vals) = match configure_values(&args) {
         Ok(x) => x,
         Err((msg, code)) => {
             if code == 0 {
@@ -267,7 +272,7 @@ pub fn controller_main(args: Vec<String>) -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match run(ra, p, cfg, model, plane) {
+    match run(ra, p, cfg, model, plane, vals) {
         Ok(()) => ExitCode::SUCCESS,
         Err((msg, code)) => {
             eprintln!("hybrid-smc controller: {msg}");
@@ -285,14 +290,14 @@ struct Io {
     sp_hyb: Subscription<msgs::HybridSetpoint>,
 }
 
-fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: arm::Model, plane: arm::Plane) -> Result<(), (String, u8)> {
+fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: arm::Model, plane: arm::Plane, vals: params::Values) -> Result<(), (String, u8)> {
     let ctl = hybrid::Controller::new(cfg.clone(), Some(model.clone()), plane).map_err(|e| (format!("controller configuration: {e}"), 2))?;
     if p.lock_memory {
         rt::lock_memory().map_err(|e| (format!("rt.lock_memory: mlockall refused: {e}"), 2))?;
         tracing::info!("memory locked (mlockall)");
     }
     let name = ra.node_name(NODE_NAME).to_string();
-    let opts = NodeOptions::new().enable_rosout(true);
+    let opts = params::node_options(CONTROLLER_PARAMS, &vals);
     let (_ctx, mut node) = dds::open_node(&ra, NODE_NAME, opts).map_err(|e| (e, 1))?;
     let t = |n: &str| ra.resolve_topic(&name, n);
     let e = |x: String| (x, 1u8);

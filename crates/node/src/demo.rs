@@ -121,7 +121,7 @@ fn scenario_params(d: &mut DemoArgs) -> Result<(Vec<String>, Vec<String>), Strin
             other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
         }
     };
-    let mut p = |out: &mut Vec<String>, name: &str, v: Option<&serde_yaml::Value>| {
+    let p = |out: &mut Vec<String>, name: &str, v: Option<&serde_yaml::Value>| {
         if let Some(v) = v {
             if !v.is_null() {
                 out.push("-p".into());

@@ -694,3 +694,26 @@ mod tests {
         assert!(RosArgs::parse(&["--ros-args".into(), "-x".into()]).is_err());
     }
 }
+
+/// NodeOptions declaring every resolved parameter, so `ros2 param list/get` answer (in
+/// the Fast DDS request layout ros2-client serves). Run-time changes are refused with a
+/// message naming the parameter: values are applied at start only (restart with `-p`).
+pub fn node_options(table: &'static [Spec], vals: &Values) -> ros2_client::NodeOptions {
+    let mut o = ros2_client::NodeOptions::new().enable_rosout(true).start_parameter_services(true);
+    for spec in table {
+        if let Some(v) = vals.get(spec.name) {
+            o = o.declare_parameter(spec.name, to_ros(v));
+        }
+    }
+    let current = vals.clone();
+    o.parameter_validator(Box::new(move |name: &str, v: &ros2_client::ParameterValue| {
+        match table.iter().find(|s| s.name == name) {
+            None => Err(format!("unknown parameter '{name}'")),
+            Some(spec) => match from_ros(spec, v) {
+                Err(e) => Err(e.to_string()),
+                Ok(x) if current.get(name) == Some(&x) => Ok(()), // the declaration itself
+                Ok(_) => Err(format!("parameter '{name}' is applied at start only in this version; restart with -p {name}:=...")),
+            },
+        }
+    }))
+}
