@@ -23,7 +23,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::{Matrix3, Vector3};
-use ros2_client::{NodeOptions, Publisher, Subscription};
+use ros2_client::{Publisher, Subscription};
 use rustdds::mio1::{Events, Interest, Poll, Token};
 
 use crate::dds::{self, Mailbox};
@@ -152,6 +152,11 @@ fn usage() -> String {
 
 /// Parses the command line and the parameters; Err = (message, exit code).
 pub fn configure(args: &[String]) -> Result<(RosArgs, ControllerParams, hybrid::ControllerConfig, arm::Model, arm::Plane), (String, u8)> {
+    configure_values(args).map(|(a, p, c, m, pl, _)| (a, p, c, m, pl))
+}
+
+#[allow(clippy::type_complexity)]
+fn configure_values(args: &[String]) -> Result<(RosArgs, ControllerParams, hybrid::ControllerConfig, arm::Model, arm::Plane, params::Values), (String, u8)> {
     let ra = RosArgs::parse(args).map_err(|e| (format!("{e}\n{}", usage()), 2))?;
     // real-time flags (override rt.* parameters): --rt-priority N, --lock-memory, --cpu-affinity LIST
     let mut rt_prio: Option<i64> = None;
@@ -203,8 +208,8 @@ pub fn configure(args: &[String]) -> Result<(RosArgs, ControllerParams, hybrid::
     }
     let (cfg, model, plane) = build_config(&p).map_err(|e| (e, 2))?;
     let scfg = safety_config(&p, &cfg);
-    safety::Supervisor::new(&scfg, &model).map_err(|e| (format!("{}", translate_safety_error(e)), 2))?;
-    Ok((ra, p, cfg, model, plane))
+    safety::Supervisor::new(&scfg, &model).map_err(|e| (translate_safety_error(e), 2))?;
+    Ok((ra, p, cfg, model, plane, vals))
 }
 
 /// A `safety::ConfigError` names the supervisor's key; name the node parameter instead.
@@ -375,7 +380,7 @@ fn rpy(r: &[f64]) -> Matrix3<f64> {
 
 pub fn controller_main(args: Vec<String>) -> ExitCode {
     crate::init_logging();
-    let (ra, p, cfg, model, plane) = match configure(&args) {
+    let (ra, p, cfg, model, plane, vals) = match configure_values(&args) {
         Ok(x) => x,
         Err((msg, code)) => {
             if code == 0 {
@@ -387,7 +392,7 @@ pub fn controller_main(args: Vec<String>) -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match run(ra, p, cfg, model, plane) {
+    match run(ra, p, cfg, model, plane, vals) {
         Ok(()) => ExitCode::SUCCESS,
         Err((msg, code)) => {
             eprintln!("hybrid-smc controller: {msg}");
@@ -406,7 +411,7 @@ struct Io {
     rearm: Subscription<msgs::Empty>,
 }
 
-fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: arm::Model, plane: arm::Plane) -> Result<(), (String, u8)> {
+fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: arm::Model, plane: arm::Plane, vals: params::Values) -> Result<(), (String, u8)> {
     let ctl = hybrid::Controller::new(cfg.clone(), Some(model.clone()), plane).map_err(|e| (format!("controller configuration: {e}"), 2))?;
     let scfg = safety_config(&p, &cfg);
     let sup = safety::Supervisor::new(&scfg, &model).map_err(|e| (translate_safety_error(e), 2))?;
@@ -421,7 +426,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         tracing::info!("memory locked (mlockall)");
     }
     let name = ra.node_name(NODE_NAME).to_string();
-    let opts = NodeOptions::new().enable_rosout(true);
+    let opts = params::node_options(CONTROLLER_PARAMS, &vals);
     let (_ctx, mut node) = dds::open_node(&ra, NODE_NAME, opts).map_err(|e| (e, 1))?;
     let t = |n: &str| ra.resolve_topic(&name, n);
     let e = |x: String| (x, 1u8);
