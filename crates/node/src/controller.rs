@@ -225,6 +225,7 @@ fn translate_safety_error(e: safety::ConfigError) -> String {
 }
 
 /// The supervisor's configuration from the node parameters (docs/SAFETY.md, Wiring).
+#[allow(clippy::field_reassign_with_default)]
 pub fn safety_config(p: &ControllerParams, cfg: &hybrid::ControllerConfig) -> safety::SafetyConfig {
     use safety::{ContactResume, Reaction, ShutdownCommand};
     let mut s = safety::SafetyConfig::default();
@@ -1005,7 +1006,7 @@ fn control_loop(
             stats.steps.store(k, Ordering::Relaxed);
         }
         // state snapshot: every state_every steps while running, by time otherwise
-        let due = if per.stepped { k % state_every == 0 } else { done - last_snap_ns >= state_every_ns };
+        let due = if per.stepped { k.is_multiple_of(state_every) } else { done - last_snap_ns >= state_every_ns };
         if due && (seq != 0 || done - last_snap_ns >= state_every_ns) {
             last_snap_ns = done;
             snap.diag = *lp.ctl.diagnostics();

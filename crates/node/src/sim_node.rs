@@ -334,8 +334,7 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     // drive-side command watchdog (realtime mode only)
     let cmd_timeout_ns = if p.mode == "realtime" && p.command_timeout > 0.0 { (p.command_timeout * 1e9) as i64 } else { i64::MAX };
     let hold_gains = if cmd_timeout_ns < i64::MAX {
-        let mut sc = safety::SafetyConfig::default();
-        sc.period_s = 1.0 / p.rate_hz;
+        let mut sc = safety::SafetyConfig { period_s: 1.0 / p.rate_hz, ..Default::default() };
         sc.hold.bandwidth_rad_s = sc.hold.bandwidth_rad_s.min(0.2 * p.rate_hz);
         let sup = safety::Supervisor::new(&sc, &model).map_err(|e| format!("command_timeout hold gains: {e}"))?;
         let (kp, kd) = sup.hold_gains();
