@@ -83,16 +83,20 @@ impl Ticker {
     pub fn next_deadline(&self) -> i64 {
         self.next_ns
     }
-    /// Sleeps to the next deadline; returns `(deadline, lateness_ns)`.
-    pub fn wait(&mut self) -> (i64, i64) {
-        let now = now_ns();
+    /// The deadline to sleep to when the loop is ready at `now`: the next one, or after
+    /// an overrun the first one still in the future (every skipped period counted).
+    /// Pure, so the skip rule is tested without timing the machine.
+    fn skip_missed(&mut self, now: i64) -> i64 {
         if now > self.next_ns {
-            // Overran: skip every deadline already in the past.
             let missed = (now - self.next_ns) / self.period_ns + 1;
             self.overruns += missed as u64;
             self.next_ns += missed * self.period_ns;
         }
-        let deadline = self.next_ns;
+        self.next_ns
+    }
+    /// Sleeps to the next deadline; returns `(deadline, lateness_ns)`.
+    pub fn wait(&mut self) -> (i64, i64) {
+        let deadline = self.skip_missed(now_ns());
         sleep_until(deadline);
         let late = now_ns() - deadline;
         self.next_ns += self.period_ns;
@@ -208,16 +212,36 @@ mod tests {
 
     #[test]
     fn ticker_skips_instead_of_bursting() {
+        // Deterministic: the skip rule on given times, not on the machine's scheduling.
+        let mut t = Ticker::new(1_000_000, 0);
+        assert_eq!(t.skip_missed(500_000), 1_000_000, "on time: the next deadline");
+        assert_eq!(t.overruns, 0);
+        t.next_ns += t.period_ns; // as after the sleep
+        // ready 5.3 ms late: deadlines 2..=7 ms are past, sleep to 8 ms, six skipped
+        assert_eq!(t.skip_missed(7_300_000), 8_000_000);
+        assert_eq!(t.overruns, 6);
+        t.next_ns += t.period_ns;
+        // back on time: exactly one period later, no burst of catch-up deadlines
+        assert_eq!(t.skip_missed(8_100_000), 9_000_000);
+        assert_eq!(t.overruns, 6);
+        // ready exactly at the deadline is not an overrun
+        t.next_ns += t.period_ns;
+        assert_eq!(t.skip_missed(10_000_000), 10_000_000);
+        assert_eq!(t.overruns, 6);
+    }
+
+    #[test]
+    fn ticker_wait_sleeps_to_future_deadlines() {
+        // Only ordering facts that hold on any machine, however loaded.
         let mut t = Ticker::new(1_000_000, now_ns());
-        t.wait();
-        std::thread::sleep(std::time::Duration::from_millis(5));
+        let (d1, _) = t.wait();
+        std::thread::sleep(std::time::Duration::from_millis(3));
         let before = now_ns();
-        let (d, _) = t.wait();
-        // the deadline it slept to is in the future relative to when the overrun was noticed
-        assert!(d >= before, "slept to a past deadline");
-        assert!(t.overruns >= 4, "overruns {}", t.overruns);
-        let (d2, _) = t.wait();
-        assert_eq!(d2 - d, 1_000_000);
+        let (d2, late) = t.wait();
+        assert!(d2 >= before, "slept to a past deadline");
+        assert!(t.overruns >= 2, "overruns {}", t.overruns);
+        assert_eq!((d2 - d1) % 1_000_000, 0, "deadlines stay on the period grid");
+        assert!(late >= 0);
     }
 
     #[test]
