@@ -14,7 +14,10 @@ echo "== build (release)"
 cargo build --release --workspace --all-targets --locked
 
 echo "== cargo test (release)"
-cargo test --release --workspace --locked 2>&1 | tee target/cargo-test.log
+set +e
+cargo test --release --workspace --locked --no-fail-fast 2>&1 | tee target/cargo-test.log
+cargo_rc=${PIPESTATUS[0]}
+set -e
 rust_pass=$(grep -E '^test result:' target/cargo-test.log | awk '{s+=$4} END {print s+0}')
 rust_fail=$(grep -E '^test result:' target/cargo-test.log | awk '{s+=$6} END {print s+0}')
 
@@ -34,6 +37,6 @@ for t in tests/e2e/*.sh; do
 done
 
 echo "== done in $(( $(date +%s) - start )) s"
-echo "rust: $rust_pass passed, $rust_fail failed; e2e: $e2e_pass passed, $e2e_fail failed, $e2e_skip skipped"
+echo "rust (cargo exit $cargo_rc): $rust_pass passed, $rust_fail failed; e2e: $e2e_pass passed, $e2e_fail failed, $e2e_skip skipped"
 echo "$((rust_pass+e2e_pass)) passed, $((rust_fail+e2e_fail)) failed, $e2e_skip skipped"
-[ "$rust_fail" -eq 0 ] && [ "$e2e_fail" -eq 0 ]
+[ "$cargo_rc" -eq 0 ] && [ "$rust_fail" -eq 0 ] && [ "$e2e_fail" -eq 0 ]
