@@ -1,0 +1,99 @@
+//! Property test (issue 5): the controller step fed arbitrary floats — NaN, ±Inf, huge,
+//! subnormal, in any field of the measurement and the setpoint — never panics and never
+//! writes a non-finite or out-of-limit torque. A rejected step leaves `tau_out` as it was.
+use arm::{Model, Plane};
+use hybrid::{Controller, ControllerConfig, Law, Measurement, Mode, Setpoint, Start};
+use proptest::prelude::*;
+
+const TAU_MAX: [f64; 4] = [80.0, 120.0, 60.0, 15.0];
+
+fn cfg(mode: Mode, law: Law) -> ControllerConfig {
+    ControllerConfig {
+        joint_names: ["base_yaw", "shoulder", "elbow", "wrist_pitch"].iter().map(|s| s.to_string()).collect(),
+        q2_joint: "shoulder".into(),
+        mode,
+        law,
+        period_s: 1e-3,
+        c: vec![8.0; 3],
+        wm: vec![60.0, 30.0, 5.0],
+        alpha: vec![1.5; 3],
+        beta: vec![0.5; 3],
+        noise_guard: vec![0.0; 3],
+        k2: 30.0,
+        sign_j2: -1.0,
+        tau_max: TAU_MAX.to_vec(),
+        tau_rate_max: vec![1e4; 4],
+        start: Start::GravityHold,
+        observer: Some(hybrid::ObserverConfig { p: vec![1.0, 1.0, 0.0], gamma: vec![5.0, 5.0, 0.5], cz: vec![10.0; 3] }),
+        first_order_gain: vec![5.0, 5.0, 0.5],
+        super_twisting: Some(hybrid::SuperTwistingConfig { k1: vec![3.0; 3], k2: vec![20.0; 3] }),
+        first_order_k2: None,
+        bounds: None,
+        contact_threshold_n: 0.5,
+        sliding_threshold: 1e-2,
+    }
+}
+
+/// Any f64, weighted toward the values that break numerics.
+fn wild() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        3 => -2.0..2.0f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(f64::MAX),
+        1 => Just(-f64::MAX),
+        1 => Just(f64::MIN_POSITIVE / 2.0),
+        1 => any::<f64>(),
+    ]
+}
+
+fn model_and_plane() -> (Model, Plane) {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf");
+    (Model::from_urdf_file(p, "tool0").unwrap(), Plane::new(nalgebra::Vector3::z(), 0.05).unwrap())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, .. ProptestConfig::default() })]
+    #[test]
+    fn arbitrary_floats_never_give_bad_torque(
+        known_j in any::<bool>(),
+        law_ix in 0usize..4,
+        steps in proptest::collection::vec(
+            (proptest::collection::vec(wild(), 4), proptest::collection::vec(wild(), 4), wild(), wild(),
+             proptest::collection::vec(wild(), 3), wild(), 0usize..4),
+            1..40),
+    ) {
+        let (model, plane) = model_and_plane();
+        let mode = if known_j { Mode::KnownJ } else { Mode::UncertainJ };
+        let law = [Law::SecondOrder, Law::SecondOrderObserver, Law::FirstOrder { boundary_layer: 0.0 }, Law::SuperTwisting][law_ix];
+        let mut ctl = Controller::new(cfg(mode, law), Some(model), plane).unwrap();
+        let q0 = [0.0, -0.525, 1.653, -0.128];
+        ctl.start(&Measurement { t: 0.0, q: &q0, v: &[0.0; 4], lambda: 0.0, effort: None }).unwrap();
+        let mut tau = [0.0f64; 4];
+        let mut t = 0.0;
+        for (k, (q, v, lambda, dt_or_t, q1d, lambda_d, target)) in steps.iter().enumerate() {
+            // time: mostly advancing by one period, sometimes an arbitrary float
+            t = if k % 5 == 4 { *dt_or_t } else { t + 1e-3 };
+            let sp = match target {
+                0 => Setpoint::joint(*lambda_d, q1d, 0.3),
+                1 => Setpoint { lambda_d: *lambda_d, target: hybrid::Target::Tool { x: q1d[0], y: q1d[1], pitch: q1d[2] }, ramp_time: 0.3 },
+                2 => Setpoint { lambda_d: *lambda_d, target: hybrid::Target::Tool { x: 0.53, y: 0.03, pitch: 1.0 }, ramp_time: *dt_or_t },
+                _ => Setpoint::joint(10.0, &[0.05, 1.7, -0.15], 0.3),
+            };
+            let m = Measurement { t, q, v, lambda: *lambda, effort: None };
+            let before = tau;
+            match ctl.step(&m, &sp, &mut tau) {
+                Ok(()) => {
+                    for (i, x) in tau.iter().enumerate() {
+                        prop_assert!(x.is_finite(), "step {k}: tau[{i}] = {x}");
+                        prop_assert!(x.abs() <= TAU_MAX[i] + 1e-9, "step {k}: tau[{i}] = {x} over {}", TAU_MAX[i]);
+                    }
+                }
+                Err(_) => prop_assert_eq!(before, tau, "a rejected step must leave tau_out untouched"),
+            }
+            let d = ctl.diagnostics();
+            prop_assert!(d.tau.iter().all(|x| x.is_finite()), "diagnostic torque non-finite at step {}", k);
+        }
+    }
+}
