@@ -25,158 +25,27 @@ JOINTS = ["base_yaw", "shoulder", "elbow", "wrist_pitch"]
 TAU_MAX = [80.0, 120.0, 60.0, 15.0]
 
 
-@final
-@dataclass
-class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
-    sec: int32 = 0
-    nanosec: uint32 = 0
-
-
-@final
-@dataclass
-class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
-    stamp: Time = field(default_factory=Time)
-    frame_id: str = ""
-
-
-@final
-@dataclass
-class Float64(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
-    data: float64 = 0.0
-
-
-@final
-@dataclass
-class Empty(IdlStruct, typename="std_msgs::msg::dds_::Empty_"):
-    structure_needs_at_least_one_member: uint8 = 0
-
-
-@final
-@dataclass
-class MultiArrayDimension(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayDimension_"):
-    label: str = ""
-    size: uint32 = 0
-    stride: uint32 = 0
-
-
-@final
-@dataclass
-class MultiArrayLayout(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayLayout_"):
-    dim: sequence[MultiArrayDimension] = field(default_factory=list)
-    data_offset: uint32 = 0
-
-
-@final
-@dataclass
-class Float64MultiArray(IdlStruct, typename="std_msgs::msg::dds_::Float64MultiArray_"):
-    layout: MultiArrayLayout = field(default_factory=MultiArrayLayout)
-    data: sequence[float64] = field(default_factory=list)
-
-
-@final
-@dataclass
-class JointState(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
-    header: Header = field(default_factory=Header)
-    name: sequence[str] = field(default_factory=list)
-    position: sequence[float64] = field(default_factory=list)
-    velocity: sequence[float64] = field(default_factory=list)
-    effort: sequence[float64] = field(default_factory=list)
-
-
-@final
-@dataclass
-class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
-    x: float64 = 0.0
-    y: float64 = 0.0
-    z: float64 = 0.0
-
-
-@final
-@dataclass
-class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
-    x: float64 = 0.0
-    y: float64 = 0.0
-    z: float64 = 0.0
-
-
-@final
-@dataclass
-class PointStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PointStamped_"):
-    header: Header = field(default_factory=Header)
-    point: Point = field(default_factory=Point)
-
-
-@final
-@dataclass
-class Wrench(IdlStruct, typename="geometry_msgs::msg::dds_::Wrench_"):
-    force: Vector3 = field(default_factory=Vector3)
-    torque: Vector3 = field(default_factory=Vector3)
-
-
-@final
-@dataclass
-class WrenchStamped(IdlStruct, typename="geometry_msgs::msg::dds_::WrenchStamped_"):
-    header: Header = field(default_factory=Header)
-    wrench: Wrench = field(default_factory=Wrench)
-
-
-@final
-@dataclass
-class KeyValue(IdlStruct, typename="diagnostic_msgs::msg::dds_::KeyValue_"):
-    key: str = ""
-    value: str = ""
-
-
-@final
-@dataclass
-class DiagnosticStatus(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticStatus_"):
-    level: uint8 = 0
-    name: str = ""
-    message: str = ""
-    hardware_id: str = ""
-    values: sequence[KeyValue] = field(default_factory=list)
-
-
-@final
-@dataclass
-class DiagnosticArray(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticArray_"):
-    header: Header = field(default_factory=Header)
-    status: sequence[DiagnosticStatus] = field(default_factory=list)
-
-
-@final
-@dataclass
-class HybridSetpoint(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::HybridSetpoint_"):
-    header: Header = field(default_factory=Header)
-    position: Point = field(default_factory=Point)
-    force: float64 = 0.0
-    ramp_time: float64 = 0.0
-
-
-@final
-@dataclass
-class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::ControllerState_"):
-    header: Header = field(default_factory=Header)
-    phase: uint8 = 0
-    phase_name: str = ""
-    s1: sequence[float64] = field(default_factory=list)
-    s2: float64 = 0.0
-    lambda_: float64 = 0.0
-    lambda_d: float64 = 0.0
-    tau: sequence[float64] = field(default_factory=list)
-    tau_dot: sequence[float64] = field(default_factory=list)
-    q: sequence[float64] = field(default_factory=list)
-    q1d: sequence[float64] = field(default_factory=list)
-    tool_position: Point = field(default_factory=Point)
-    position_setpoint: Point = field(default_factory=Point)
-    gain_condition_names: sequence[str] = field(default_factory=list)
-    gain_conditions_ok: sequence[bool] = field(default_factory=list)
-    period_error: float64 = 0.0
-    compute_time: float64 = 0.0
-    measurement_age: float64 = 0.0
-    overruns: uint64 = 0
-    rejected_inputs: uint64 = 0
-    steps: uint64 = 0
+# The message types are shared with the other peers: one definition, in ros_msgs.py.
+from ros_msgs import (  # noqa: F401  (re-exported for the fault scripts)
+    Time,
+    Header,
+    Float64,
+    Empty,
+    MultiArrayDimension,
+    MultiArrayLayout,
+    Float64MultiArray,
+    JointState,
+    Vector3,
+    Point,
+    PointStamped,
+    Wrench,
+    WrenchStamped,
+    KeyValue,
+    DiagnosticStatus,
+    DiagnosticArray,
+    HybridSetpoint,
+    ControllerState,
+)
 
 
 def qos_reliable(depth=10):

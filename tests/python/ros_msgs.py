@@ -31,6 +31,12 @@ class Float64(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
 
 @final
 @dataclass
+class Empty(IdlStruct, typename="std_msgs::msg::dds_::Empty_"):
+    structure_needs_at_least_one_member: uint8 = 0
+
+
+@final
+@dataclass
 class MultiArrayDimension(IdlStruct, typename="std_msgs::msg::dds_::MultiArrayDimension_"):
     label: str = ""
     size: uint32 = 0
