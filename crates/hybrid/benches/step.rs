@@ -4,7 +4,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
 use arm::{Model, Plane};
-use hybrid::{Controller, ControllerConfig, Law, Measurement, Mode, Setpoint, Start};
+use hybrid::{Controller, ControllerConfig, Law, Measurement, Mode, Setpoint};
 
 fn model() -> Model {
     let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf");
@@ -12,30 +12,7 @@ fn model() -> Model {
 }
 
 pub fn cfg(mode: Mode) -> ControllerConfig {
-    ControllerConfig {
-        joint_names: ["base_yaw", "shoulder", "elbow", "wrist_pitch"].iter().map(|s| s.to_string()).collect(),
-        q2_joint: "shoulder".into(),
-        mode,
-        law: Law::SecondOrder,
-        period_s: 1e-3,
-        c: vec![8.0; 3],
-        wm: vec![60.0, 30.0, 5.0],
-        alpha: vec![1.5; 3],
-        beta: vec![0.5; 3],
-        noise_guard: vec![0.0; 3],
-        k2: 30.0,
-        sign_j2: -1.0,
-        tau_max: vec![80.0, 120.0, 60.0, 15.0],
-        tau_rate_max: vec![1e4; 4],
-        start: Start::GravityHold,
-        observer: None,
-        first_order_gain: vec![],
-        super_twisting: None,
-        first_order_k2: None,
-        bounds: None,
-        contact_threshold_n: 0.5,
-        sliding_threshold: 1e-2,
-    }
+    ControllerConfig::paper_arm4(mode, Law::SecondOrder)
 }
 
 fn bench(c: &mut Criterion) {

@@ -409,17 +409,17 @@ mod tests {
     }
 }
 
-/// Configurations shared by the unit tests of several modules.
-#[cfg(test)]
-pub(crate) mod tests_support {
-    use super::*;
-    /// The paper scenario's controller (config/scenarios/paper.yaml).
-    pub(crate) fn paper_cfg(mode: Mode) -> ControllerConfig {
+impl ControllerConfig {
+    /// The controller of the paper's §5 experiment on `config/arm4dof.urdf`: the gains of
+    /// `config/scenarios/paper.yaml` (their reasons are written there), with the given
+    /// mode and law, and `start: gravity_hold`. A starting point for tests, benches and
+    /// for tuning another arm; the scenario file stays the reference.
+    pub fn paper_arm4(mode: Mode, law: Law) -> ControllerConfig {
         ControllerConfig {
             joint_names: ["base_yaw", "shoulder", "elbow", "wrist_pitch"].iter().map(|s| s.to_string()).collect(),
             q2_joint: "shoulder".into(),
             mode,
-            law: Law::SecondOrder,
+            law,
             period_s: 1e-3,
             c: vec![8.0; 3],
             wm: vec![60.0, 30.0, 5.0],
@@ -431,9 +431,9 @@ pub(crate) mod tests_support {
             tau_max: vec![80.0, 120.0, 60.0, 15.0],
             tau_rate_max: vec![1e4; 4],
             start: Start::GravityHold,
-            observer: None,
-            first_order_gain: vec![],
-            super_twisting: None,
+            observer: Some(ObserverConfig { p: vec![1.0, 1.0, 0.0], gamma: vec![5.0, 5.0, 0.5], cz: vec![10.0; 3] }),
+            first_order_gain: vec![5.0, 5.0, 0.5],
+            super_twisting: Some(SuperTwistingConfig { k1: vec![3.0, 3.0, 0.3], k2: vec![20.0, 20.0, 2.0] }),
             first_order_k2: None,
             bounds: None,
             contact_threshold_n: 0.5,

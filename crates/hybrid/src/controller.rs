@@ -577,7 +577,9 @@ impl Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::tests_support::paper_cfg;
+    fn paper_cfg(mode: Mode) -> ControllerConfig {
+        ControllerConfig::paper_arm4(mode, Law::SecondOrder)
+    }
     use arm::{compute_all_terms, compute_reduced, Partition, PlaneTerms, Reduced};
 
     fn model() -> Model {

@@ -21,33 +21,10 @@ unsafe impl GlobalAlloc for Counting {
 static A: Counting = Counting;
 
 use arm::{Model, Plane};
-use hybrid::{Controller, ControllerConfig, Law, Measurement, Mode, Setpoint, Start, StepError};
+use hybrid::{Controller, ControllerConfig, Law, Measurement, Mode, Setpoint, StepError};
 
 fn cfg(mode: Mode, law: Law) -> ControllerConfig {
-    ControllerConfig {
-        joint_names: ["base_yaw", "shoulder", "elbow", "wrist_pitch"].iter().map(|s| s.to_string()).collect(),
-        q2_joint: "shoulder".into(),
-        mode,
-        law,
-        period_s: 1e-3,
-        c: vec![8.0; 3],
-        wm: vec![60.0, 30.0, 5.0],
-        alpha: vec![1.5; 3],
-        beta: vec![0.5; 3],
-        noise_guard: vec![0.0; 3],
-        k2: 30.0,
-        sign_j2: -1.0,
-        tau_max: vec![80.0, 120.0, 60.0, 15.0],
-        tau_rate_max: vec![1e4; 4],
-        start: Start::GravityHold,
-        observer: Some(hybrid::ObserverConfig { p: vec![1.0, 1.0, 0.0], gamma: vec![5.0, 5.0, 0.5], cz: vec![10.0; 3] }),
-        first_order_gain: vec![5.0, 5.0, 0.5],
-        super_twisting: Some(hybrid::SuperTwistingConfig { k1: vec![3.0; 3], k2: vec![20.0; 3] }),
-        first_order_k2: None,
-        bounds: None,
-        contact_threshold_n: 0.5,
-        sliding_threshold: 1e-2,
-    }
+    ControllerConfig::paper_arm4(mode, law)
 }
 
 #[test]
