@@ -130,11 +130,38 @@ proptest! {
                 checked += 1;
             }
         }
-        // non-vacuous when the start is far from the floor
-        if c.z0.0.abs() > 1e4 * a * T * T {
+        // non-vacuous: a singular point above the floor is followed by another one. (A
+        // start far from the origin is not enough: one lying near the switching curve
+        // lands at the origin in a single swing, with its first extremum below the floor.)
+        if ext.first().is_some_and(|z| z.abs() > E1 * a * T * T) {
             prop_assert!(checked >= 1, "no extremum checked");
         }
     }
+}
+
+/// The contraction check of the property test actually runs: from rest far from the
+/// origin, under the adversarial disturbance, several singular points lie above the floor
+/// and each contracts by q (plus the sampling allowance).
+#[test]
+fn contraction_is_checked_from_rest() {
+    let b = Alg1Bounds { h: 1.0, d1: 0.8, d2: 1.2 };
+    let (alpha, beta) = (1.5, 0.5);
+    let wm = 2.0 * (b.h / b.d1).max(4.0 * b.h / (3.0 * alpha * b.d1 - b.d2));
+    let zero = Smooth { amp: [0.0; 2], om: [1.0; 2], ph: [0.0; 2] };
+    let c = Case { b, p: SuboptimalParams::new(wm, alpha, beta), z0: (1.0, 0.0), h: zero, d: zero, adversarial: true };
+    let q = contraction_factor(&c.p, &c.b).expect("eq. 4 ⇒ q < 1");
+    let mut alg = Suboptimal::new(c.p).unwrap();
+    let mut plant = DoubleIntegrator { z1: c.z0.0, z2: c.z0.1, t: 0.0 };
+    let tr = plant.run(20_000, T, NSUB, |z1| alg.step(z1), disturbance(&c));
+    let floor = E1 * amax(&c) * T * T;
+    let ext = merged_extrema(&tr.extrema, merge_window(&c));
+    let mut checked = 0;
+    for w in ext.windows(2).filter(|w| w[0].abs() > floor) {
+        let ratio = w[1].abs() / w[0].abs();
+        assert!(ratio <= q + K_SAMPLING * sampling_slack(&c, w[0]), "{} -> {}: ratio {ratio}, q = {q}", w[0], w[1]);
+        checked += 1;
+    }
+    assert!(checked >= 3, "only {checked} singular points above the floor {floor}: {ext:?}");
 }
 
 /// Neighbourhood: |z1| ≤ E1·a·T², |z2| ≤ E2·a·T, a = α·WM·d2 + H (the largest |z1''|).
