@@ -1,10 +1,11 @@
-"""ROS 2 message types as Cyclone DDS IDL structs, for peers that speak to hybrid-smc
-without ROS 2 installed (the docker demo monitor and the docker compose test).
+"""ROS 2 message types as Cyclone DDS IDL structs, exactly as rclpy/rmw_cyclonedds put
+them on the wire: DDS topic ``rt/<topic>``, type ``<pkg>::msg::dds_::<Type>_``, plain
+CDR (XCDR1), ``@final`` (an ``@appendable`` type never matches the RustDDS reader, see
+shared ROS2-NOTES), no ``@optional``. Field order follows the .msg files (custom ones:
+msg/hybrid_smc_msgs/msg/).
 
-Names on the wire are exactly what rclcpp/rclpy use: DDS topic ``rt/<ros topic>``, type
-``<pkg>::msg::dds_::<Type>_``; plain CDR (XCDR1), ``@final`` structs (an appendable type
-never matched the RustDDS reader, see shared ROS2-NOTES). Field order follows the .msg
-files.
+The one copy of these types: the docker peer image carries this file (its build context
+is docker/ alone) and the test peers import it through tests/python/ros_msgs.py.
 """
 from dataclasses import dataclass, field
 
@@ -31,6 +32,12 @@ class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
 @dataclass
 class Float64(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
     data: float64 = 0.0
+
+
+@final
+@dataclass
+class Empty(IdlStruct, typename="std_msgs::msg::dds_::Empty_"):
+    structure_needs_at_least_one_member: uint8 = 0
 
 
 @final
@@ -75,6 +82,14 @@ class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
 
 @final
 @dataclass
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64 = 0.0
+    y: float64 = 0.0
+    z: float64 = 0.0
+
+
+@final
+@dataclass
 class Wrench(IdlStruct, typename="geometry_msgs::msg::dds_::Wrench_"):
     force: Vector3 = field(default_factory=Vector3)
     torque: Vector3 = field(default_factory=Vector3)
@@ -89,6 +104,19 @@ class WrenchStamped(IdlStruct, typename="geometry_msgs::msg::dds_::WrenchStamped
 
 @final
 @dataclass
+class PointStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PointStamped_"):
+    header: Header = field(default_factory=Header)
+    point: Point = field(default_factory=Point)
+
+
+@final
+@dataclass
+class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
+    clock: Time = field(default_factory=Time)
+
+
+@final
+@dataclass
 class KeyValue(IdlStruct, typename="diagnostic_msgs::msg::dds_::KeyValue_"):
     key: str = ""
     value: str = ""
@@ -97,7 +125,7 @@ class KeyValue(IdlStruct, typename="diagnostic_msgs::msg::dds_::KeyValue_"):
 @final
 @dataclass
 class DiagnosticStatus(IdlStruct, typename="diagnostic_msgs::msg::dds_::DiagnosticStatus_"):
-    level: uint8 = 0  # OK=0 WARN=1 ERROR=2 STALE=3
+    level: uint8 = 0
     name: str = ""
     message: str = ""
     hardware_id: str = ""
@@ -113,33 +141,23 @@ class DiagnosticArray(IdlStruct, typename="diagnostic_msgs::msg::dds_::Diagnosti
 
 @final
 @dataclass
-class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
-    clock: Time = field(default_factory=Time)
-
-
-@final
-@dataclass
-class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
-    x: float64 = 0.0
-    y: float64 = 0.0
-    z: float64 = 0.0
-
-
-@final
-@dataclass
-class Empty(IdlStruct, typename="std_msgs::msg::dds_::Empty_"):
-    structure_needs_at_least_one_member: uint8 = 0
+class HybridSetpoint(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::HybridSetpoint_"):
+    header: Header = field(default_factory=Header)
+    position: Point = field(default_factory=Point)
+    force: float64 = 0.0
+    ramp_time: float64 = 0.0
 
 
 @final
 @dataclass
 class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::ControllerState_"):
-    """``hybrid_smc_msgs/msg/ControllerState`` (msg/msg/ControllerState.msg)."""
     header: Header = field(default_factory=Header)
-    phase: uint8 = 0  # see PHASE_NAMES / phase_name
+    phase: uint8 = 0
     phase_name: str = ""
     s1: sequence[float64] = field(default_factory=list)
     s2: float64 = 0.0
+    # `lambda` is a Python keyword: the IDL member is named lambda_ here, which changes
+    # nothing on the wire (CDR carries no member names for @final types).
     lambda_: float64 = 0.0
     lambda_d: float64 = 0.0
     tau: sequence[float64] = field(default_factory=list)
@@ -158,7 +176,7 @@ class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::Controlle
     steps: uint64 = 0
 
 
-# ControllerState.phase (msg/msg/ControllerState.msg). Peers go by phase_name so
+# ControllerState.phase (msg/hybrid_smc_msgs/msg/ControllerState.msg). Peers go by phase_name so
 # that a renumbering does not silently change their meaning.
 PHASE_NAMES = {0: "waiting", 1: "reaching", 2: "sliding", 3: "stale"}
 RUNNING_PHASES = ("reaching", "sliding", "running")

@@ -26,7 +26,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fault_dds as F  # noqa: E402
 
-RUNNING = ("reaching", "sliding", "running")
+from ros_msgs import RUNNING_PHASES as RUNNING  # noqa: E402
 
 
 def is_safe_state(phase_name, diag_values, diag_message):
