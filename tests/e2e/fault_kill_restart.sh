@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Fault test (issue 5), real processes under netns-run: SIGKILL the simulator mid-run →
-# the controller reports its safe reaction within 2× the watchdog age; restart the
-# simulator → no silent resume, re-arm on /hybrid_smc/rearm (std_msgs/Empty), converge
-# again; then SIGKILL/restart the controller → the simulator keeps integrating.
+# the controller reports its safe reaction within 2× the watchdog age; a re-arm through
+# the ~/rearm service (std_srvs/Trigger, `hybrid-smc call rearm`) is refused with the
+# reason; restart the simulator → no silent resume, re-arm through the service accepted,
+# converge again; then SIGKILL/restart the controller → the simulator keeps integrating
+# (re-arms there through the /hybrid_smc/rearm topic, std_msgs/Empty).
 set -euo pipefail
 ROOT=$(d=$(cd "$(dirname "$0")" && pwd); while [ "$d" != / ] && ! [ -f "$d/Cargo.toml" -a -d "$d/crates" ]; do d=$(dirname "$d"); done; echo "$d")
 NETNS_RUN=${NETNS_RUN:-$ROOT/../shared/tools/netns-run}

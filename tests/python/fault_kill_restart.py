@@ -6,12 +6,15 @@ Parts (``--parts sim,controller``, default both):
 sim:        start sim + controller, wait for convergence (|λ − λd| < tol in a running
             phase); SIGKILL the simulator → the controller must report its safe reaction
             (/hybrid_smc/state phase_name or /diagnostics) within 2× the watchdog age;
-            restart the simulator → the controller must NOT resume by itself (1 s), then
-            re-arm on request (``/hybrid_smc/rearm`` std_msgs/Empty, see --rearm) and
-            converge again.
+            a re-arm while the simulator is dead must be refused (the ``~/rearm``
+            std_srvs/Trigger service answers success=false with the reason); restart the
+            simulator → the controller must NOT resume by itself (1 s), then re-arm on
+            request (``--rearm-via service``: ``hybrid-smc call rearm``, must answer
+            success=true; ``topic``: ``/hybrid_smc/rearm`` std_msgs/Empty) and converge
+            again.
 controller: SIGKILL the controller → the simulator keeps integrating and publishing
             (stamps advance); restart the controller → it converges again with the
-            simulator untouched.
+            simulator untouched (re-arms here go through the topic).
 
 Safety: every torque seen on /effort_controller/commands is finite and within limits.
 Exit 0 = all checks passed; 1 = failures listed (each says what the node lacks).
@@ -106,6 +109,18 @@ class Rig:
             return False
         return self.check(False, msg)
 
+    def call_rearm(self):
+        """`hybrid-smc call rearm` (a ros2-client service client): (exit code, message, seconds)."""
+        t0 = time.monotonic()
+        r = subprocess.run([self.args.bin, "call", "rearm", "--timeout", "10"], capture_output=True, text=True, timeout=30)
+        msg = ""
+        for line in r.stdout.splitlines():
+            if line.startswith("message: "):
+                msg = line[len("message: "):]
+        if r.returncode not in (0, 1):
+            msg = msg or (r.stderr.strip().splitlines() or [""])[-1]
+        return r.returncode, msg, time.monotonic() - t0
+
     def js_rate(self, window):
         now = time.monotonic()
         return sum(1 for t in self.js_times if t >= now - window) / window
@@ -145,6 +160,10 @@ class Rig:
             dt = detected - t_kill
             self.check(dt <= 2 * a.max_age, f"safe reaction reported {dt * 1e3:.1f} ms after the kill (≤ 2 × watchdog "
                                              f"age = {2e3 * a.max_age:.0f} ms)")
+        if a.rearm_via == "service":
+            rc, msg, dt = self.call_rearm()
+            self.check(rc == 1 and "joint_states_stale" in msg,
+                       f"re-arm with the simulator dead refused by the ~/rearm service (exit {rc}, {dt:.2f} s): {msg}")
         time.sleep(0.3)
         self.sim = self.spawn("sim")
         # never a silent resume
@@ -159,10 +178,17 @@ class Rig:
         self.check(not resumed, f"no silent resume within {a.no_resume_s} s of the simulator restart")
         fresh = self.js_rate(0.5) > 50
         self.check(fresh, "restarted simulator publishes joint states")
-        for _ in range(3):
-            self.rearm_w.write(F.Empty())
-            time.sleep(0.05)
-        self.wait_converged(a.converge_timeout, f"after re-arm ({a.rearm_topic})")
+        if a.rearm_via == "service":
+            rc, msg, dt = self.call_rearm()
+            self.check(rc == 0 and "re-armed" in msg,
+                       f"re-arm with fresh data accepted by the ~/rearm service (exit {rc}, {dt:.2f} s): {msg}")
+            what = "after re-arm (service ~/rearm)"
+        else:
+            for _ in range(3):
+                self.rearm_w.write(F.Empty())
+                time.sleep(0.05)
+            what = f"after re-arm ({a.rearm_topic})"
+        self.wait_converged(a.converge_timeout, what)
 
     def part_controller(self):
         a = self.args
@@ -248,6 +274,8 @@ def main():
     ap.add_argument("--parts", default="sim,controller")
     ap.add_argument("--max-age", type=float, default=0.05, help="controller watchdog.max_age (s)")
     ap.add_argument("--rearm-topic", default="hybrid_smc/rearm")
+    ap.add_argument("--rearm-via", choices=["service", "topic"], default="service",
+                    help="part sim: re-arm through the ~/rearm service (hybrid-smc call rearm) or the topic")
     ap.add_argument("--force-tol", type=float, default=1.5, help="bound on |mean(λ−λd)| over 0.5 s (N)")
     ap.add_argument("--rms-tol", type=float, default=4.0, help="bound on rms(λ−λd) over 0.5 s (N; the force law chatters)")
     ap.add_argument("--converge-timeout", type=float, default=30.0)

@@ -34,6 +34,12 @@ enum Cmd {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
+    /// Call a std_srvs/Trigger service of the nodes: `call rearm`, `call reset` (a ROS 2 client without ROS 2).
+    #[command(disable_help_flag = true)]
+    Call {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
     /// Start sim and controller as two processes over DDS and report convergence.
     #[command(disable_help_flag = true)]
     Demo {
@@ -50,5 +56,6 @@ fn main() -> ExitCode {
         Cmd::Controller { args } => node::controller_main(args),
         Cmd::Sim { args } => node::sim_main(args),
         Cmd::Demo { args } => node::demo_main(args),
+        Cmd::Call { args } => node::call_main(args),
     }
 }

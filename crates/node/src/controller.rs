@@ -23,7 +23,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::{Matrix3, Vector3};
-use ros2_client::{Publisher, Subscription};
+use ros2_client::{Publisher, Server, ServiceMapping, ServiceTypeName, Subscription};
 use rustdds::mio1::{Events, Interest, Poll, Token};
 
 use crate::dds::{self, Mailbox};
@@ -121,6 +121,50 @@ pub struct Snapshot {
     pub lambda: f64,
     /// The command sent last (after the supervisor's clamps).
     pub cmd: [f64; MAX_JOINTS],
+}
+
+/// What the control thread decided on a re-arm request (read by the `~/rearm` service).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RearmOutcome {
+    /// The supervisor is `running` after the request.
+    pub accepted: bool,
+    /// It was `running` already (nothing to re-arm).
+    pub already_running: bool,
+    pub state: safety::State,
+    /// Why it was refused (the supervisor's last refusal).
+    pub refusal: Option<safety::RearmRefusal>,
+}
+
+impl Default for RearmOutcome {
+    fn default() -> Self {
+        RearmOutcome { accepted: false, already_running: false, state: safety::State::Inactive, refusal: None }
+    }
+}
+
+impl RearmOutcome {
+    /// The `std_srvs/srv/Trigger` answer `(success, message)`; `names` = model joint names.
+    pub fn response(&self, names: &[String]) -> (bool, String) {
+        if self.already_running {
+            return (true, "already running (nothing to re-arm)".into());
+        }
+        if self.accepted {
+            return (true, "re-armed: running (control law restarted bumplessly)".into());
+        }
+        let state = match self.state.fault() {
+            Some(f) => format!("faulted:{}", f.name()),
+            None => self.state.name().to_string(),
+        };
+        let why = match self.refusal {
+            Some(r @ (safety::RearmRefusal::PositionLimit { joint } | safety::RearmRefusal::VelocityLimit { joint })) => {
+                let j = names.get(joint as usize).map(String::as_str).unwrap_or("?");
+                format!("{} (joint '{j}')", r.name())
+            }
+            Some(r @ safety::RearmRefusal::NotArmable) => format!("{} (no fresh data yet, or stopped)", r.name()),
+            Some(r) => r.name().to_string(),
+            None => "unknown".into(),
+        };
+        (false, format!("refused: {why}; state {state}; a re-arm needs fresh joint states and wrench (watchdog.max_age) and every joint inside its limits"))
+    }
 }
 
 /// Wrench sample after frame checks (force still in the sensor frame).
@@ -421,7 +465,9 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         contact = p.contact_enabled, joint_limits = p.check_joint_limits, shutdown = %p.shutdown,
         tau_max = ?sup.tau_max(), "safety supervisor configured"
     );
-    let lp = Loop::new(ctl, sup, model, &plane, &p);
+    let mut lp = Loop::new(ctl, sup, model, &plane, &p);
+    let rearm_box = Arc::new(Mailbox::new(RearmOutcome::default()));
+    lp.attach_rearm_outcome(rearm_box.clone());
     if p.lock_memory {
         rt::lock_memory().map_err(|e| (format!("rt.lock_memory: mlockall refused: {e}"), 2))?;
         tracing::info!("memory locked (mlockall)");
@@ -457,6 +503,16 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     let cmd_pub: Publisher<Float64MultiArrayOut> = publ!(Float64MultiArrayOut, "effort_controller/commands", "std_msgs", "Float64MultiArray", qos::RELIABLE10);
     let state_pub: Publisher<ControllerState> = publ!(ControllerState, "hybrid_smc/state", "hybrid_smc_msgs", "ControllerState", qos::RELIABLE10);
     let diag_pub: Publisher<DiagnosticArray> = publ!(DiagnosticArray, "/diagnostics", "diagnostic_msgs", "DiagnosticArray", qos::RELIABLE10);
+    let rearm_name = t("~/rearm");
+    let rearm_server: Server<msgs::TriggerRequest, msgs::TriggerResponse> = node
+        .create_server(
+            ServiceMapping::Enhanced,
+            &dds::topic_name(&rearm_name).map_err(e)?,
+            &ServiceTypeName::new("std_srvs", "Trigger"),
+            qos::RELIABLE10,
+            qos::RELIABLE10,
+        )
+        .map_err(|x| e(format!("service {rearm_name}: {x:?}")))?;
 
     let stop = dds::stop_flag();
     let spinner = dds::spawn_spinner(&mut node, stop.clone()).map_err(e)?;
@@ -495,6 +551,15 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
             .spawn(move || receiver(io, names, q2i, p, pc, stop, stats, jb, wb, sb, rf))
             .map_err(|x| e(x.to_string()))?
     };
+    // ~/rearm service
+    let srv = {
+        let (stop, rf, rb) = (stop.clone(), rearm_flag.clone(), rearm_box.clone());
+        let names = cfg.joint_names.clone();
+        std::thread::Builder::new()
+            .name("ros-rearm".into())
+            .spawn(move || rearm_service(rearm_server, rf, rb, names, stop, Duration::from_secs(1)))
+            .map_err(|x| e(x.to_string()))?
+    };
     // reporter
     let rep = {
         let (stop, stats, snap) = (stop.clone(), stats.clone(), snap_box.clone());
@@ -520,6 +585,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     let ctl_result = ctl_thread.join().unwrap_or(Err("control thread panicked".into()));
     stop.store(true, Ordering::SeqCst);
     let _ = rx.join();
+    let _ = srv.join();
     let _ = rep.join();
     let _ = spinner.join();
     let tot = stats.lateness.total();
@@ -719,6 +785,45 @@ fn receiver(
     }
 }
 
+/// The `~/rearm` service (std_srvs/srv/Trigger): each request raises the same flag as
+/// the `hybrid_smc/rearm` topic, then waits until the control thread has decided it
+/// (`Loop::period` puts a [`RearmOutcome`]) and answers with the actual outcome.
+fn rearm_service(
+    mut server: Server<msgs::TriggerRequest, msgs::TriggerResponse>, flag: Arc<AtomicBool>, out: Arc<Mailbox<RearmOutcome>>,
+    names: Vec<String>, stop: Arc<AtomicBool>, answer_within: Duration,
+) {
+    let Ok(mut poll) = Poll::new() else {
+        tracing::error!("~/rearm service: mio poll failed; the service is not served");
+        return;
+    };
+    if poll.registry().register(&mut server, Token(0), Interest::READABLE).is_err() {
+        tracing::error!("~/rearm service: mio register failed; the service is not served");
+        return;
+    }
+    let mut ev = Events::with_capacity(8);
+    while !stop.load(Ordering::Relaxed) {
+        let _ = poll.poll(&mut ev, Some(Duration::from_millis(100)));
+        while let Ok(Some((id, _req))) = server.receive_request() {
+            let (s0, _) = out.get();
+            flag.store(true, Ordering::Relaxed);
+            let (s1, o) = out.wait_newer(s0, answer_within);
+            let (success, message) = if s1 == s0 {
+                (false, format!("no answer from the control thread within {:.1} s", answer_within.as_secs_f64()))
+            } else {
+                o.response(&names)
+            };
+            if success {
+                tracing::info!("~/rearm service: {message}");
+            } else {
+                tracing::warn!("~/rearm service: {message}");
+            }
+            if let Err(e) = server.send_response(id, msgs::TriggerResponse { success, message }) {
+                tracing::warn!("~/rearm service: response not sent: {e:?}");
+            }
+        }
+    }
+}
+
 /// Applies the `rt.*` options to the calling (control) thread; Err = refused (fatal).
 fn apply_rt(p: &ControllerParams) -> Result<(), String> {
     if !rt::set_timer_slack_1ns() {
@@ -771,6 +876,8 @@ pub struct Loop {
     sp: hybrid::Setpoint,
     fresh_target: bool,
     pub lambda: f64,
+    /// Outcome of each re-arm request, for the `~/rearm` service (None: not served).
+    rearm_out: Option<Arc<Mailbox<RearmOutcome>>>,
 }
 
 /// What one period produced.
@@ -804,6 +911,25 @@ impl Loop {
             sp: hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp),
             fresh_target: false,
             lambda: 0.0,
+            rearm_out: None,
+        }
+    }
+
+    /// After each period with a re-arm request, the outcome is put here (the `~/rearm`
+    /// service waits for it). Allocation-free: a `Copy` value into a single-slot mailbox.
+    pub fn attach_rearm_outcome(&mut self, m: Arc<Mailbox<RearmOutcome>>) {
+        self.rearm_out = Some(m);
+    }
+
+    fn report_rearm(&self, was_running: bool, d: &safety::Decision) {
+        if let Some(m) = &self.rearm_out {
+            let running = d.state == safety::State::Running;
+            m.put(RearmOutcome {
+                accepted: running,
+                already_running: running && was_running,
+                state: d.state,
+                refusal: if running { None } else { self.sup.last_refusal() },
+            });
         }
     }
 
@@ -823,6 +949,7 @@ impl Loop {
         counters: &Counters,
     ) -> Period {
         let n = self.n;
+        let was_running = rearm && self.sup.state() == safety::State::Running;
         if rearm {
             self.sup.request_rearm();
         }
@@ -839,6 +966,9 @@ impl Loop {
             wrench: (w.arrival_ns != 0 && seq != 0).then_some(safety::Wrench { lambda: self.lambda, arrival_ns: w.arrival_ns }),
         };
         let d = self.sup.begin(&input);
+        if rearm {
+            self.report_rearm(was_running, &d);
+        }
         let mut stepped = false;
         let mut law_ok = false;
         if d.run_law {
@@ -1117,14 +1247,14 @@ fn reporter(
             let (level, message) = match s.safety.map(|x| x.state) {
                 None | Some(safety::State::Inactive) => (1u8, "waiting for joint_states and wrench".to_string()),
                 Some(safety::State::Running) => (0u8, "running".to_string()),
-                Some(safety::State::Armed) => (1u8, "armed: holding, waiting for a re-arm request (hybrid_smc/rearm)".to_string()),
+                Some(safety::State::Armed) => (1u8, "armed: holding, waiting for a re-arm request (service ~/rearm or topic hybrid_smc/rearm)".to_string()),
                 Some(safety::State::ContactLost) => (1u8, "contact lost: holding without force action".to_string()),
                 Some(safety::State::Faulted(f)) => {
                     let r = match f {
                         safety::Fault::JointStatesStale | safety::Fault::WrenchStale => p.reaction.as_str(),
                         _ => "hold",
                     };
-                    (2u8, format!("faulted: {} (reaction {r}); re-arm on hybrid_smc/rearm with fresh data", f.name()))
+                    (2u8, format!("faulted: {} (reaction {r}); re-arm (service ~/rearm or topic hybrid_smc/rearm) with fresh data", f.name()))
                 }
                 Some(safety::State::Stopped) => (1u8, "stopped".to_string()),
             };
@@ -1179,6 +1309,24 @@ pub fn phase_of(s: &Snapshot) -> (u8, String) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rearm_answers_name_the_reason_and_joint() {
+        let names: Vec<String> = ["a", "b"].iter().map(|s| s.to_string()).collect();
+        let refused = RearmOutcome {
+            state: safety::State::Faulted(safety::Fault::VelocityLimit { joint: 1 }),
+            refusal: Some(safety::RearmRefusal::VelocityLimit { joint: 1 }),
+            ..Default::default()
+        };
+        let (ok, m) = refused.response(&names);
+        assert!(!ok);
+        assert!(m.starts_with("refused: joint_velocity_limit (joint 'b')"), "{m}");
+        assert!(m.contains("faulted:joint_velocity_limit"), "{m}");
+        let (ok, m) = RearmOutcome { accepted: true, state: safety::State::Running, ..Default::default() }.response(&names);
+        assert!(ok && m.starts_with("re-armed"), "{m}");
+        let (ok, m) = RearmOutcome { accepted: true, already_running: true, state: safety::State::Running, refusal: None }.response(&names);
+        assert!(ok && m.starts_with("already running"), "{m}");
+    }
 
     #[test]
     fn table_defaults_are_valid() {

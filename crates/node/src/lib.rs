@@ -6,12 +6,14 @@ pub mod dds;
 pub mod demo;
 pub mod msgs;
 pub mod qos;
+pub mod ros_cli;
 pub mod rt;
 pub mod sim_node;
 pub mod validate;
 
 pub use controller::controller_main;
 pub use demo::demo_main;
+pub use ros_cli::call_main;
 pub use sim_node::sim_main;
 
 /// tracing to stderr, `RUST_LOG` or info.

@@ -12,6 +12,8 @@
 //! | `/hybrid_smc/state` | hybrid_smc_msgs/msg/ControllerState | controller: reliable, keep-last 10 | user | `ros2 topic echo` adapts to the writer |
 //! | `/diagnostics` | diagnostic_msgs/msg/DiagnosticArray | controller: reliable, keep-last 10 | user | diagnostic_updater default |
 //! | `~/reset` (service) | std_srvs/srv/Trigger | sim | user | services: reliable, keep-last 10 |
+//! | `~/rearm` (service) | std_srvs/srv/Trigger | controller | user, `hybrid-smc call rearm` | services: reliable, keep-last 10 |
+//! | `/hybrid_smc/rearm` | std_msgs/msg/Empty | user | controller: reliable, keep-last 10 | `ros2 topic pub` default |
 use ros2_client::qos::{Durability, History, QosProfile, WhenFull};
 
 /// Reliable, volatile, keep-last 10 — the ROS 2 default (`rmw_qos_profile_default`).

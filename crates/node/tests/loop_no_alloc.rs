@@ -2,8 +2,10 @@
 //! safety supervisor, the law, the clamps) allocates nothing — on the nominal path and
 //! on every rejection / fault path: no new sample, stale data (watchdog), refused
 //! re-arm, accepted re-arm (bumpless law restart), NaN input, velocity limit, and the
-//! shutdown command. A counting global allocator around each call.
+//! shutdown command — and the answer to the `~/rearm` service (the outcome put into
+//! its mailbox). A counting global allocator around each call.
 use std::sync::atomic::AtomicU64;
+use std::sync::Arc;
 
 use node::controller::{self, Loop, WrenchSample};
 use node::dds::Mailbox;
@@ -18,6 +20,7 @@ const MS: i64 = 1_000_000;
 
 struct Rig {
     lp: Loop,
+    rearm_out: Arc<Mailbox<controller::RearmOutcome>>,
     sb: Mailbox<hybrid::Setpoint>,
     pitch: AtomicU64,
     counters: Counters,
@@ -35,13 +38,16 @@ impl Rig {
         let (_ra, p, cfg, model, plane) = controller::configure(&args).unwrap_or_else(|(m, _)| panic!("{m}"));
         let ctl = hybrid::Controller::new(cfg.clone(), Some(model.clone()), plane).unwrap();
         let sup = safety::Supervisor::new(&controller::safety_config(&p, &cfg), &model).unwrap();
-        let lp = Loop::new(ctl, sup, model, &plane, &p);
+        let mut lp = Loop::new(ctl, sup, model, &plane, &p);
+        let rearm_out = Arc::new(Mailbox::new(controller::RearmOutcome::default()));
+        lp.attach_rearm_outcome(rearm_out.clone());
         let mut js = JointSample { n: 4, ..Default::default() };
         js.q[..4].copy_from_slice(&[0.0, -0.5, 1.6, -0.1]);
         js.has_effort = true;
         js.effort[..4].copy_from_slice(&[0.0, -20.0, -5.0, -0.3]);
         Rig {
             lp,
+            rearm_out,
             sb: Mailbox::new(hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp)),
             pitch: AtomicU64::new(0),
             counters: Counters::default(),
@@ -105,6 +111,10 @@ fn control_period_allocates_nothing_on_any_path() {
     total += n;
     assert!(matches!(st, safety::State::Faulted(_)));
     assert_eq!(r.lp.sup.last_refusal(), Some(safety::RearmRefusal::JointStatesStale));
+    let (k_refused, o) = r.rearm_out.get();
+    assert_eq!(k_refused, 1, "one outcome per re-arm request");
+    assert!(!o.accepted && o.refusal == Some(safety::RearmRefusal::JointStatesStale), "{o:?}");
+    assert!(!o.response(&[]).0);
     // fresh data alone: no silent resume
     for _ in 0..10 {
         let (n, st, _) = r.period(true, false);
@@ -115,6 +125,14 @@ fn control_period_allocates_nothing_on_any_path() {
     let (n, st, _) = r.period(true, true);
     total += n;
     assert_eq!(st, safety::State::Running);
+    let (k, o) = r.rearm_out.get();
+    assert_eq!(k, k_refused + 1);
+    assert!(o.accepted && !o.already_running && o.refusal.is_none(), "{o:?}");
+    // a second request while running: accepted as "already running"
+    let (n, _, _) = r.period(true, true);
+    total += n;
+    let (_, o) = r.rearm_out.get();
+    assert!(o.accepted && o.already_running, "{o:?}");
     for _ in 0..20 {
         let (n, _, _) = r.period(true, false);
         total += n;
