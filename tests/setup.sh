@@ -4,9 +4,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need_apt=()
-for pkg in iproute2 nftables; do
+# libfastrtps-dev fastddsgen g++: the Fast DDS peer of tests/e2e/fastdds_peer.sh
+# (fastddsgen runs on Java but does not depend on a runtime)
+for pkg in iproute2 nftables libfastrtps-dev fastddsgen g++; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
+command -v java >/dev/null || need_apt+=(default-jre-headless)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "== apt-get install ${need_apt[*]}"
   apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}"
