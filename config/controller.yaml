@@ -29,7 +29,11 @@ hybrid_smc_controller:
       force_min: 0.0                # accepted force setpoints, N
       force_max: 60.0
       workspace: [0.2, 0.8, -0.4, 0.4]  # accepted tool targets [x_min, x_max, y_min, y_max], m
-      ramp_time_min: 0.0
+      ramp_time_min: 0.0            # s; a setpoint's ramp time must lie in [min, max]
+      ramp_time_max: 100.0
+      force_rate_max: 500.0         # peak dλd/dt along a ramp, N/s (quintic: 1.875·|Δλd|/ramp_time)
+      speed_max: 1.0                # peak target speed along a ramp, m/s (1.875·|Δp|/ramp_time)
+      ramp_policy: stretch          # too fast: stretch the ramp (refused only beyond ramp_time_max) | refuse
       check_joint_limits: true      # URDF position/velocity limits → hold
       position_margin: 0.05         # rad inside each URDF limit
       velocity_factor: 1.0          # × URDF velocity

@@ -4,7 +4,8 @@
 Starts the controller as a child process (so run this whole script under netns-run),
 plays a simulator that streams valid /joint_states + /wrench, and in between sends
 NaN, Inf, wrong lengths, unknown / missing / duplicated joint names, out-of-order
-stamps, wrenches in an unknown frame, bursts at 20 kHz and absurd setpoints. It
+stamps, wrenches in an unknown frame, bursts at 20 kHz and absurd setpoints, and
+setpoints that ramp too fast (one stretched to the rate limit, one refused). It
 subscribes to /effort_controller/commands and asserts that every torque published is
 finite and within the limits, that the controller stays up and keeps publishing, and
 that /diagnostics counts every kind of rejection. Ends with SIGINT → exit code 0.
@@ -27,6 +28,8 @@ import fault_dds as F  # noqa: E402
 
 NAN, INF = float("nan"), float("inf")
 Q0 = [0.0, 0.3, 0.5, 0.4]
+# ramp-rate limits given to the controller (peak rates of its quintic setpoint ramps)
+FORCE_RATE, SPEED, RAMP_MAX = 100.0, 0.2, 2.0
 
 
 class Stream(threading.Thread):
@@ -70,6 +73,52 @@ class Stream(threading.Thread):
                 nxt = time.monotonic()
 
 
+def ramp_rate_checks(sp_f, sp_h, dm, check, sent):
+    """A force step whose default ramp (0.3 s) is too fast for FORCE_RATE is stretched: λd on
+    /hybrid_smc/state must rise no faster than the limit and arrive; a move whose stretched
+    ramp would exceed RAMP_MAX is refused and λd/target stay."""
+    def states_since(t0):
+        with dm.lock:
+            return [(t, m) for (t, p, m) in dm.states if t >= t0]
+    t_end = time.monotonic() + 5.0
+    while time.monotonic() < t_end and not states_since(time.monotonic() - 0.5):
+        time.sleep(0.05)
+    last = states_since(0.0)[-1:] or [(0.0, None)]
+    m0 = last[0][1]
+    check(m0 is not None and m0.phase_name in ("reaching", "sliding"),
+          f"controller running before the ramp-rate checks (phase {m0.phase_name if m0 else None})")
+    if m0 is None:
+        return
+    lam0, target = m0.lambda_d, 40.0
+    t0 = time.monotonic()
+    sp_f.write(F.Float64(target))
+    sent["safety.setpoint_ramp_stretched"] = 1
+    # 1.875·30 N / 0.3 s = 188 N/s unstretched; stretched: 1.875·30/100 = 0.56 s
+    need = 1.875 * abs(target - lam0) / FORCE_RATE
+    time.sleep(need + 1.0)
+    win = [(t, m.lambda_d) for (t, m) in states_since(t0)]
+    slopes = [(b[1] - a[1]) / (b[0] - a[0]) for a, b in zip(win, win[1:]) if b[0] - a[0] > 0.02]
+    top = max((abs(x) for x in slopes), default=float("nan"))
+    arrived = bool(win) and abs(win[-1][1] - target) < 1e-6
+    check(arrived, f"stretched force setpoint {lam0:.1f} → {target} N arrived (λd now {win[-1][1] if win else None})")
+    # arrival-time jitter of the 20 Hz state samples inflates short-window slopes: 25 % slack
+    check(len(slopes) >= 5 and top <= 1.25 * FORCE_RATE,
+          f"λd rose at most {top:.1f} N/s (limits.force_rate_max {FORCE_RATE} N/s; unstretched peak "
+          f"{1.875 * abs(target - lam0) / 0.3:.0f} N/s; {len(slopes)} slopes)")
+    # a hybrid setpoint 0.35 m away from the measured tool with ramp 0.5 s: stretching needs
+    # 1.875·0.35/SPEED = 3.3 s > RAMP_MAX → refused, the previous setpoint stays
+    tool = states_since(0.0)[-1][1].tool_position
+    x = tool.x - 0.35 if tool.x > 0.0 else tool.x + 0.35
+    t1 = time.monotonic()
+    sp_h.write(F.HybridSetpoint(position=F.Point(x, tool.y, 0.0), force=20.0, ramp_time=0.5))
+    sent["setpoint_too_fast"] = 1
+    sent["safety.setpoint_speed"] = 1
+    time.sleep(0.6)
+    after = [m.lambda_d for (t, m) in states_since(t1)]
+    check(bool(after) and all(abs(v - target) < 1e-6 for v in after),
+          f"too-fast hybrid setpoint refused: λd stays {target} N ({after[:1]} .. {after[-1:]})")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True, help="hybrid-smc executable")
@@ -87,7 +136,9 @@ def main():
 
     log = open(args.log, "w")
     ctl = subprocess.Popen([args.bin, "controller", "--ros-args", "-p", "wrench.frame_id:=ft_sensor",
-                            "-p", "diagnostics_rate_hz:=5.0", "-p", "state_rate_hz:=20.0"],
+                            "-p", "diagnostics_rate_hz:=5.0", "-p", "state_rate_hz:=20.0",
+                            "-p", f"limits.force_rate_max:={FORCE_RATE}", "-p", f"limits.speed_max:={SPEED}",
+                            "-p", f"limits.ramp_time_max:={RAMP_MAX}"],
                            stdout=log, stderr=subprocess.STDOUT)
     try:
         return run_peer(args, ctl, check, failures)
@@ -121,6 +172,7 @@ def run_peer(args, ctl, check, failures):
         if failures:
             raise SystemExit(1)
         sent = {}
+        ramp_rate_checks(sp_f, sp_h, dm, check, sent)
 
         def hostile(kind, n, make, writer, spacing=0.002):
             for k in range(n):
@@ -202,8 +254,9 @@ def run_peer(args, ctl, check, failures):
         for kind in sorted(sent):
             if kind == "joint_states_far_future":
                 continue
-            v = dm.counter("rejected." + kind)
-            check(v > 0, f"/diagnostics rejected.{kind} = {v} (sent {sent[kind]})")
+            key = kind if kind.startswith("safety.") else "rejected." + kind
+            v = dm.counter(key)
+            check(v > 0, f"/diagnostics {key} = {v} (sent {sent[kind]})")
         check(dm.counter("rejected_inputs") > 0, f"/diagnostics rejected_inputs = {dm.counter('rejected_inputs')}")
         # ---- every torque finite and within limits
         check(not tm.bad, f"every torque finite and within |tau| <= {F.TAU_MAX} "

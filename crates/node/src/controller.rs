@@ -63,6 +63,10 @@ param_table! {
     force_max: f64 = "limits.force_max", Double, "60.0", Check::Range(0.0, 1e4), true, "Largest accepted force setpoint (N)";
     workspace: Vec<f64> = "limits.workspace", DoubleArray, "[-1.0, 1.0, -1.0, 1.0]", Check::Range(-100.0, 100.0), true, "Accepted tool targets on the plane: [x_min, x_max, y_min, y_max] (m)";
     ramp_min: f64 = "limits.ramp_time_min", Double, "0.0", Check::Range(0.0, 100.0), true, "Shortest accepted ramp time (s)";
+    ramp_max: f64 = "limits.ramp_time_max", Double, "100.0", Check::Range(0.0, 1000.0), true, "Longest accepted (or stretched) ramp time (s)";
+    force_rate_max: f64 = "limits.force_rate_max", Double, "500.0", Check::Above(0.0, 1e9), true, "Peak rate of λd along a setpoint ramp (N/s): 1.875·|Δλd|/ramp_time ≤ this (quintic ramp)";
+    speed_max: f64 = "limits.speed_max", Double, "1.0", Check::Above(0.0, 1e3), true, "Peak speed of the tool target along a setpoint ramp (m/s, on the plane): 1.875·|Δp|/ramp_time ≤ this";
+    ramp_policy: String = "limits.ramp_policy", Str, "stretch", Check::OneOf(&["stretch", "refuse"]), true, "A setpoint faster than limits.force_rate_max / limits.speed_max: stretch its ramp time to the shortest allowed one (refused only beyond limits.ramp_time_max), or refuse it (the previous setpoint stays)";
     contact_threshold: f64 = "contact_threshold", Double, "0.5", Check::Range(0.0, 1e4), false, "λ above this counts as contact (N)";
     sliding_threshold: f64 = "sliding_threshold", Double, "0.01", Check::Above(0.0, 1e3), false, "phase = sliding while max|s1| below this (rad/s)";
     sp_force: f64 = "setpoint.force", Double, "10.0", Check::Range(0.0, 1e4), true, "Initial force setpoint λd (N)";
@@ -167,6 +171,72 @@ impl RearmOutcome {
     }
 }
 
+/// What the receiver checks a new setpoint against (live-settable: `ros2 param set`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SetpointRules {
+    pub lim: safety::SetpointLimits,
+    /// Ramp time of the topic setpoints that carry none (`setpoint.ramp_time`).
+    pub default_ramp: f64,
+}
+
+/// The tool target (x, y) of a setpoint, if it is a point on the plane.
+fn tool_xy(t: &hybrid::Target) -> Option<[f64; 2]> {
+    match *t {
+        hybrid::Target::Tool { x, y, .. } => Some([x, y]),
+        _ => None,
+    }
+}
+
+/// The receiver's check of a merged setpoint `new` (about to replace the current one):
+/// force range, workspace, ramp time and the ramp rates ([`safety::SetpointLimits::check_setpoint`])
+/// from the controller's current force reference and measured tool position (the newest
+/// state snapshot; before the law started: the current setpoint's force, no speed
+/// check — the control thread re-checks the ramp when it (re)starts the law). Accepted:
+/// `new.ramp_time` may be stretched. Refused: counted per reason (`rejected.*` and the
+/// safety counter), logged at a limited rate; the caller keeps the old setpoint.
+#[allow(clippy::too_many_arguments)]
+fn admit_setpoint(
+    rules: &SetpointRules, snap: &Mailbox<Snapshot>, cur: &hybrid::Setpoint, new: &mut hybrid::Setpoint, c: &Counters,
+    sc: &safety::SharedCounters, log: &mut safety::CounterLogLimiter, what: &str,
+) -> bool {
+    let (seq, s) = snap.get();
+    let known = seq != 0 && s.started;
+    let from_force = if known { s.diag.lambda_d } else { cur.lambda_d };
+    let from_pos = if known { [s.tool[0], s.tool[1]] } else { [f64::NAN; 2] };
+    match rules.lim.check_setpoint(from_force, new.lambda_d, from_pos, tool_xy(&new.target), new.ramp_time) {
+        Ok(r) => {
+            if let Some(by) = r.stretched_by {
+                sc.bump(safety::Counter::SetpointRampStretched);
+                if let Some(k) = log.allow_counter(safety::Counter::SetpointRampStretched, rt::now_ns()) {
+                    tracing::info!(
+                        requested_s = new.ramp_time, stretched_s = r.ramp_time, limit = by.name(), suppressed = k,
+                        "{what}: ramp stretched to {:.3} s to keep limits.force_rate_max = {} N/s and limits.speed_max = {} m/s",
+                        r.ramp_time, rules.lim.max_force_rate, rules.lim.max_speed
+                    );
+                }
+            }
+            new.ramp_time = r.ramp_time;
+            true
+        }
+        Err(k) => {
+            sc.bump(k);
+            let l = &rules.lim;
+            let (reason, why) = match k {
+                safety::Counter::SetpointNonFinite => (Reject::SetpointNonFinite, "a value is NaN/Inf".to_string()),
+                safety::Counter::SetpointForceRange => (Reject::SetpointOutOfLimits, format!("force {} outside [{}, {}] (limits.force_min/max)", new.lambda_d, l.force_min, l.force_max)),
+                safety::Counter::SetpointWorkspace => (Reject::SetpointOutOfLimits, format!("target {:?} outside the workspace {:?} (limits.workspace)", tool_xy(&new.target), l.workspace)),
+                safety::Counter::SetpointRampTime => (Reject::SetpointOutOfLimits, format!("ramp time {} outside [{}, {}] s (limits.ramp_time_min/max)", new.ramp_time, l.ramp_time_min, l.ramp_time_max)),
+                other => {
+                    let (need, _) = l.min_ramp_time(new.lambda_d - from_force, tool_xy(&new.target).map_or(0.0, |p| ((p[0] - from_pos[0]).powi(2) + (p[1] - from_pos[1]).powi(2)).sqrt()));
+                    (Reject::SetpointRate, format!("{}: needs a ramp of {need:.3} s (requested {} s, limits.ramp_policy {:?}, limits.ramp_time_max {} s)", other.name(), new.ramp_time, l.ramp_policy, l.ramp_time_max))
+                }
+            };
+            c.reject(reason, &format!("{what} refused, the previous setpoint stays: {why}"));
+            false
+        }
+    }
+}
+
 /// Wrench sample after frame checks (force still in the sensor frame).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WrenchSample {
@@ -263,6 +333,9 @@ fn translate_safety_error(e: safety::ConfigError) -> String {
         "period_s" => "rate_hz".to_string(),
         "watchdog.max_age_periods" => "watchdog.max_age".to_string(),
         "contact.threshold_n" => "contact_threshold".to_string(),
+        "setpoints.max_force_rate" => "limits.force_rate_max".to_string(),
+        "setpoints.max_speed" => "limits.speed_max".to_string(),
+        k if k.starts_with("setpoints.") => format!("limits.{}", &k["setpoints.".len()..]),
         _ => k.to_string(),
     };
     format!("parameter '{param}': {} is not allowed; allowed: {} (safety supervisor key '{}')", e.value, e.allowed, e.key)
@@ -296,12 +369,7 @@ pub fn safety_config(p: &ControllerParams, cfg: &hybrid::ControllerConfig) -> sa
     s.contact.loss_time_s = p.contact_loss_time;
     s.contact.regain_time_s = p.contact_regain_time;
     s.contact.resume = if p.contact_resume == "rearm" { ContactResume::Rearm } else { ContactResume::Auto };
-    s.setpoints.force_min = p.force_min;
-    s.setpoints.force_max = p.force_max;
-    if p.workspace.len() == 4 {
-        s.setpoints.workspace = [p.workspace[0], p.workspace[1], p.workspace[2], p.workspace[3]];
-    }
-    s.setpoints.ramp_time_min = p.ramp_min;
+    s.setpoints = setpoint_limits(p);
     s.stamps.max_future_s = p.stamp_future;
     s.stamps.max_past_s = p.stamp_past;
     s.stamps.resync_after = p.stamp_resync.clamp(0, u32::MAX as i64) as u32;
@@ -311,6 +379,25 @@ pub fn safety_config(p: &ControllerParams, cfg: &hybrid::ControllerConfig) -> sa
         _ => ShutdownCommand::Gravity,
     };
     s
+}
+
+/// The setpoint limits from the node parameters (`limits.force_*`, `workspace`,
+/// `ramp_time_*`, `force_rate_max`, `speed_max`, `ramp_policy`).
+pub fn setpoint_limits(p: &ControllerParams) -> safety::SetpointLimits {
+    let mut l = safety::SetpointLimits {
+        force_min: p.force_min,
+        force_max: p.force_max,
+        ramp_time_min: p.ramp_min,
+        ramp_time_max: p.ramp_max,
+        max_force_rate: p.force_rate_max,
+        max_speed: p.speed_max,
+        ramp_policy: if p.ramp_policy == "refuse" { safety::RampPolicy::Refuse } else { safety::RampPolicy::Stretch },
+        ..Default::default()
+    };
+    if p.workspace.len() == 4 {
+        l.workspace = [p.workspace[0], p.workspace[1], p.workspace[2], p.workspace[3]];
+    }
+    l
 }
 
 pub(crate) fn fqn(ra: &RosArgs, default: &str) -> String {
@@ -381,6 +468,9 @@ fn build_config(p: &ControllerParams) -> Result<(hybrid::ControllerConfig, arm::
     }
     if p.force_min > p.force_max {
         return Err(format!("parameter 'limits.force_min': {} is above limits.force_max = {}", p.force_min, p.force_max));
+    }
+    if !(p.sp_ramp >= p.ramp_min && p.sp_ramp <= p.ramp_max) {
+        return Err(format!("parameter 'setpoint.ramp_time': {} is outside [limits.ramp_time_min, limits.ramp_time_max] = [{}, {}]", p.sp_ramp, p.ramp_min, p.ramp_max));
     }
     if p.sensor_rpy.len() != 3 {
         return Err(format!("parameter 'wrench.sensor_rpy': needs 3 elements, got {}", p.sensor_rpy.len()));
@@ -532,6 +622,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     let snap_box = Arc::new(Mailbox::new(Snapshot::default()));
     let pitch_cell = Arc::new(AtomicU64::new(p.sp_pitch.to_bits()));
     let rearm_flag = Arc::new(AtomicBool::new(false));
+    let rules_box = Arc::new(Mailbox::new(SetpointRules { lim: setpoint_limits(&p), default_ramp: p.sp_ramp }));
 
     tracing::info!(
         node = %fqn(&ra, NODE_NAME), rate_hz = p.rate_hz, trigger = %p.trigger, domain = dds::domain_id().unwrap_or(0),
@@ -546,9 +637,10 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         let p = p.clone();
         let pc = pitch_cell.clone();
         let rf = rearm_flag.clone();
+        let (rules, snap) = (rules_box.clone(), snap_box.clone());
         std::thread::Builder::new()
             .name("ros-receive".into())
-            .spawn(move || receiver(io, names, q2i, p, pc, stop, stats, jb, wb, sb, rf))
+            .spawn(move || receiver(io, names, q2i, p, pc, stop, stats, jb, wb, sb, rf, rules, snap))
             .map_err(|x| e(x.to_string()))?
     };
     // ~/rearm service
@@ -613,6 +705,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
 fn receiver(
     mut io: Io, names: Vec<String>, q2i: usize, p: ControllerParams, pitch: Arc<AtomicU64>, stop: Arc<AtomicBool>, stats: Arc<Stats>,
     jb: Arc<Mailbox<JointSample>>, wb: Arc<Mailbox<WrenchSample>>, sb: Arc<Mailbox<hybrid::Setpoint>>, rearm: Arc<AtomicBool>,
+    rules: Arc<Mailbox<SetpointRules>>, snap: Arc<Mailbox<Snapshot>>,
 ) {
     let mut poll = match Poll::new() {
         Ok(p) => p,
@@ -656,11 +749,9 @@ fn receiver(
     let sc = &stats.stamps;
     let n1 = names.len() - 1;
     let c = &stats.counters;
-    let ws = &p.workspace;
     // current setpoint (merged from the partial setpoint topics)
     let current = |sb: &Mailbox<hybrid::Setpoint>| sb.get();
-    let limits_force = |f: f64| f.is_finite() && f >= p.force_min && f <= p.force_max;
-    let ramp_of = |r: f64| if r > 0.0 { r } else { p.sp_ramp };
+    let mut log = safety::CounterLogLimiter::new(5);
     while !stop.load(Ordering::Relaxed) {
         if poll.poll(&mut events, Some(Duration::from_millis(100))).is_err() {
             continue;
@@ -721,30 +812,33 @@ fn receiver(
                 any = true;
                 if !m.data.is_finite() {
                     c.reject(Reject::SetpointNonFinite, &m.data);
-                } else if !limits_force(m.data) {
-                    c.reject(Reject::SetpointOutOfLimits, &format!("force {} outside [{}, {}]", m.data, p.force_min, p.force_max));
                 } else {
-                    let (_, mut sp) = current(&sb);
+                    let (_, r) = rules.get();
+                    let (_, cur) = current(&sb);
+                    let mut sp = cur;
                     sp.lambda_d = m.data;
-                    sp.ramp_time = p.sp_ramp;
-                    tracing::info!(force = m.data, "force setpoint");
-                    sb.put(sp);
+                    sp.ramp_time = r.default_ramp;
+                    if admit_setpoint(&r, &snap, &cur, &mut sp, c, sc, &mut log, "force setpoint") {
+                        tracing::info!(force = m.data, ramp_s = sp.ramp_time, "force setpoint");
+                        sb.put(sp);
+                    }
                 }
             }
-            let in_ws = |x: f64, y: f64| x >= ws[0] && x <= ws[1] && y >= ws[2] && y <= ws[3];
             while let Ok(Some((m, _))) = io.sp_pos.take() {
                 any = true;
                 let (x, y) = (m.point.x, m.point.y);
                 if !(x.is_finite() && y.is_finite() && m.point.z.is_finite()) {
                     c.reject(Reject::SetpointNonFinite, &format!("{:?}", m.point));
-                } else if !in_ws(x, y) {
-                    c.reject(Reject::SetpointOutOfLimits, &format!("position ({x}, {y}) outside workspace {ws:?}"));
                 } else {
-                    let (_, mut sp) = current(&sb);
+                    let (_, r) = rules.get();
+                    let (_, cur) = current(&sb);
+                    let mut sp = cur;
                     sp.target = hybrid::Target::Tool { x, y, pitch: f64::from_bits(pitch.load(Ordering::Relaxed)) };
-                    sp.ramp_time = p.sp_ramp;
-                    tracing::info!(x, y, "position setpoint");
-                    sb.put(sp);
+                    sp.ramp_time = r.default_ramp;
+                    if admit_setpoint(&r, &snap, &cur, &mut sp, c, sc, &mut log, "position setpoint") {
+                        tracing::info!(x, y, ramp_s = sp.ramp_time, "position setpoint");
+                        sb.put(sp);
+                    }
                 }
             }
             while let Ok(Some((m, _))) = io.sp_joint.take() {
@@ -755,7 +849,7 @@ fn receiver(
                     c.reject(Reject::SetpointNonFinite, &format!("{:?}", m.data));
                 } else {
                     let (_, sp) = current(&sb);
-                    let new = hybrid::Setpoint::joint(sp.lambda_d, &m.data, p.sp_ramp);
+                    let new = hybrid::Setpoint::joint(sp.lambda_d, &m.data, rules.get().1.default_ramp);
                     tracing::info!(q1d = ?m.data, "joint setpoint");
                     sb.put(new);
                 }
@@ -765,12 +859,16 @@ fn receiver(
                 let (x, y) = (m.position.x, m.position.y);
                 if !(x.is_finite() && y.is_finite() && m.force.is_finite() && m.ramp_time.is_finite()) {
                     c.reject(Reject::SetpointNonFinite, &format!("{m:?}"));
-                } else if !limits_force(m.force) || !in_ws(x, y) || (m.ramp_time > 0.0 && m.ramp_time < p.ramp_min) || m.ramp_time > 100.0 {
-                    c.reject(Reject::SetpointOutOfLimits, &format!("setpoint {m:?} outside limits"));
                 } else {
-                    let sp = hybrid::Setpoint { lambda_d: m.force, target: hybrid::Target::Tool { x, y, pitch: f64::from_bits(pitch.load(Ordering::Relaxed)) }, ramp_time: ramp_of(m.ramp_time) };
-                    tracing::info!(x, y, force = m.force, ramp = sp.ramp_time, "hybrid setpoint");
-                    sb.put(sp);
+                    let (_, r) = rules.get();
+                    let (_, cur) = current(&sb);
+                    // ramp_time 0 = the default ramp; negative is refused (ramp-time range)
+                    let ramp = if m.ramp_time == 0.0 { r.default_ramp } else { m.ramp_time };
+                    let mut sp = hybrid::Setpoint { lambda_d: m.force, target: hybrid::Target::Tool { x, y, pitch: f64::from_bits(pitch.load(Ordering::Relaxed)) }, ramp_time: ramp };
+                    if admit_setpoint(&r, &snap, &cur, &mut sp, c, sc, &mut log, "hybrid setpoint") {
+                        tracing::info!(x, y, force = m.force, ramp_s = sp.ramp_time, "hybrid setpoint");
+                        sb.put(sp);
+                    }
                 }
             }
             while let Ok(Some(_)) = io.rearm.take() {
@@ -878,6 +976,10 @@ pub struct Loop {
     pub lambda: f64,
     /// Outcome of each re-arm request, for the `~/rearm` service (None: not served).
     rearm_out: Option<Arc<Mailbox<RearmOutcome>>>,
+    /// Ramp-rate limits re-applied when a setpoint is adopted (backstop of the receiver's
+    /// check: exact reference, and the law (re)starts from the measured state).
+    sp_rate: safety::SetpointLimits,
+    period_s: f64,
 }
 
 /// What one period produced.
@@ -912,6 +1014,24 @@ impl Loop {
             fresh_target: false,
             lambda: 0.0,
             rearm_out: None,
+            sp_rate: setpoint_limits(p),
+            period_s: 1.0 / p.rate_hz,
+        }
+    }
+
+    /// Stretches the adopted setpoint's ramp time when its quintic would exceed
+    /// `limits.force_rate_max` / `limits.speed_max` from where the reference starts:
+    /// `from_lambda` (the current λd reference, or the measured λ after a law (re)start)
+    /// and the measured tool position (FK of this period). A margin of 1 % + one period
+    /// keeps the receiver's own stretch (from a slightly older snapshot) from being
+    /// re-stretched. Counted `setpoint_ramp_stretched`. Allocation-free.
+    fn limit_ramp(&mut self, from_lambda: f64) {
+        let t = &self.data.tool_position;
+        let d_pos = tool_xy(&self.sp.target).map_or(0.0, |[x, y]| ((x - t.x).powi(2) + (y - t.y).powi(2)).sqrt());
+        let (need, _) = self.sp_rate.min_ramp_time(self.sp.lambda_d - from_lambda, d_pos);
+        if need.is_finite() && need > self.sp.ramp_time * 1.01 + self.period_s {
+            self.sp.ramp_time = need;
+            self.sup.counters_mut().bump(safety::Counter::SetpointRampStretched);
         }
     }
 
@@ -1001,9 +1121,11 @@ impl Loop {
             if ready {
                 let (s, cur) = sb.get();
                 if s != self.sp_seen || self.fresh_target {
+                    let from_lambda = if self.fresh_target { self.lambda.max(0.0) } else { self.ctl.diagnostics().lambda_d };
                     self.sp_seen = s;
                     self.sp = cur;
                     self.fresh_target = false;
+                    self.limit_ramp(from_lambda);
                 }
                 if seq != self.last_step_seq {
                     match self.ctl.step(&m, &self.sp, &mut self.tau[..n]) {

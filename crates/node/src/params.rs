@@ -582,7 +582,7 @@ pub fn markdown(table: &[Spec]) -> String {
             p.default,
             p.check.to_string().replace('|', "\\|"),
             if p.dynamic { "yes" } else { "no" },
-            p.doc
+            p.doc.replace('|', "\\|")
         ));
     }
     s

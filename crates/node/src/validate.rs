@@ -23,10 +23,11 @@ pub enum Reject {
     SetpointLength,
     Stale,
     StepError,
+    SetpointRate,
 }
 
 impl Reject {
-    pub const COUNT: usize = 14;
+    pub const COUNT: usize = 15;
     pub const ALL: [Reject; Reject::COUNT] = [
         Reject::JointNonFinite,
         Reject::JointLength,
@@ -42,6 +43,7 @@ impl Reject {
         Reject::SetpointLength,
         Reject::Stale,
         Reject::StepError,
+        Reject::SetpointRate,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -59,6 +61,7 @@ impl Reject {
             Reject::SetpointLength => "setpoint_bad_length",
             Reject::Stale => "stale_measurement",
             Reject::StepError => "controller_step_refused",
+            Reject::SetpointRate => "setpoint_too_fast",
         }
     }
 }

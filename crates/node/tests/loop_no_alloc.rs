@@ -1,7 +1,8 @@
 //! The controller's per-period work (`node::controller::Loop::period`: FK for λ, the
 //! safety supervisor, the law, the clamps) allocates nothing — on the nominal path and
 //! on every rejection / fault path: no new sample, stale data (watchdog), refused
-//! re-arm, accepted re-arm (bumpless law restart), NaN input, velocity limit, and the
+//! re-arm, accepted re-arm (bumpless law restart), a setpoint whose ramp is stretched to
+//! the rate limits, NaN input, velocity limit, and the
 //! shutdown command — and the answer to the `~/rearm` service (the outcome put into
 //! its mailbox). A counting global allocator around each call.
 use std::sync::atomic::AtomicU64;
@@ -89,6 +90,19 @@ fn control_period_allocates_nothing_on_any_path() {
         assert_eq!(st, safety::State::Running);
         assert!(publish);
     }
+    // a force step (ramp 0) is adopted with its ramp stretched to the force-rate limit
+    let (_, mut sp) = r.sb.get();
+    let from = r.lp.ctl.diagnostics().lambda_d;
+    sp.lambda_d = 60.0;
+    sp.ramp_time = 0.0;
+    r.sb.put(sp);
+    let stretched0 = r.lp.sup.counters().get(safety::Counter::SetpointRampStretched);
+    let (n, st, _) = r.period(true, false);
+    total += n;
+    assert_eq!(st, safety::State::Running);
+    let want = safety::QUINTIC_PEAK * (60.0 - from) / 500.0;
+    assert!((r.lp.setpoint().ramp_time - want).abs() < 1e-9, "ramp {} (want {want})", r.lp.setpoint().ramp_time);
+    assert_eq!(r.lp.sup.counters().get(safety::Counter::SetpointRampStretched), stretched0 + 1);
     // timer faster than the sensor: no new sample → nothing to publish
     let (n, st, publish) = r.period(false, false);
     total += n;

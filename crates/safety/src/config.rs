@@ -139,8 +139,20 @@ impl Default for ContactConfig {
     }
 }
 
+/// What a setpoint whose ramp would be faster than `max_force_rate` / `max_speed` gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RampPolicy {
+    /// Accepted with its ramp time stretched to the shortest one that keeps both rates
+    /// (refused only if that exceeds `ramp_time_max`). The default: a reasonable target
+    /// is reached, just not faster than allowed.
+    Stretch,
+    /// Refused; the previous setpoint stays.
+    Refuse,
+}
+
 /// Limits on accepted setpoints (see [`crate::validate`]).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SetpointLimits {
     /// Accepted force setpoints λd ∈ [force_min, force_max] (N).
@@ -151,10 +163,14 @@ pub struct SetpointLimits {
     /// Accepted ramp times (s); 0 = a step (allowed only if the rate limits allow it).
     pub ramp_time_min: f64,
     pub ramp_time_max: f64,
-    /// |λd_new − λd_current| / ramp_time ≤ this (N/s).
+    /// Peak rate of λd along the ramp ≤ this (N/s): the quintic ramp's peak is
+    /// [`crate::validate::QUINTIC_PEAK`] · |Δλd| / ramp_time.
     pub max_force_rate: f64,
-    /// |p_new − p_current| / ramp_time ≤ this (m/s, distance on the plane).
+    /// Peak speed of the position target along the ramp ≤ this (m/s, straight-line
+    /// distance on the plane): [`crate::validate::QUINTIC_PEAK`] · |Δp| / ramp_time.
     pub max_speed: f64,
+    /// Too fast: stretch the ramp (default) or refuse the setpoint.
+    pub ramp_policy: RampPolicy,
 }
 
 impl Default for SetpointLimits {
@@ -167,6 +183,7 @@ impl Default for SetpointLimits {
             ramp_time_max: 100.0,
             max_force_rate: 500.0,
             max_speed: 1.0,
+            ramp_policy: RampPolicy::Stretch,
         }
     }
 }

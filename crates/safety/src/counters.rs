@@ -60,10 +60,13 @@ counters! {
     SetpointWorkspace = "setpoint_workspace",
     /// Ramp time outside [ramp_time_min, ramp_time_max].
     SetpointRampTime = "setpoint_ramp_time",
-    /// |Δλd| / ramp_time above max_force_rate.
+    /// Refused: the force ramp's peak rate above max_force_rate (policy refuse, or the
+    /// stretched ramp beyond ramp_time_max).
     SetpointForceRate = "setpoint_force_rate",
-    /// |Δp| / ramp_time above max_speed.
+    /// Refused: the position ramp's peak speed above max_speed (same cases).
     SetpointSpeed = "setpoint_speed",
+    /// Accepted with the ramp time stretched to keep max_force_rate / max_speed.
+    SetpointRampStretched = "setpoint_ramp_stretched",
     /// A non-finite time stamp.
     StampNonFinite = "stamp_non_finite",
     /// A stamp older than the previous accepted one.

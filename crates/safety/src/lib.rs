@@ -27,11 +27,11 @@ pub mod supervisor;
 pub mod validate;
 
 pub use config::{
-    ConfigError, ContactConfig, ContactResume, HoldConfig, LimitsConfig, Reaction, SafetyConfig, SetpointLimits,
-    ShutdownCommand, StampLimits, WatchdogConfig,
+    ConfigError, ContactConfig, ContactResume, HoldConfig, LimitsConfig, RampPolicy, Reaction, SafetyConfig,
+    SetpointLimits, ShutdownCommand, StampLimits, WatchdogConfig,
 };
 pub use counters::{Counter, CounterLogLimiter, Counters, LogLimiter, SharedCounters};
 pub use supervisor::{
     Command, Decision, Fault, Input, Joints, RearmRefusal, Source, State, Status, Supervisor, Wrench, MAX_JOINTS,
 };
-pub use validate::{StampGuard, StampOk};
+pub use validate::{RampCheck, StampGuard, StampOk, QUINTIC_PEAK};

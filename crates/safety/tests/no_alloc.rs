@@ -125,6 +125,8 @@ fn every_path_allocates_nothing() {
             let x = k as f64;
             let _ = std::hint::black_box(lim.check_force(0.0, x, 0.1));
             let _ = std::hint::black_box(lim.check_position([0.0, 0.0], [x, -x], 0.1));
+            let _ = std::hint::black_box(lim.check_setpoint(10.0, x, [0.0, 0.0], Some([x * 0.01, 0.0]), 0.0));
+            let _ = std::hint::black_box(SetpointLimits { ramp_policy: safety::RampPolicy::Refuse, ..lim }.check_setpoint(10.0, x, [0.0, 0.0], Some([0.5, 0.0]), 0.1));
             let _ = std::hint::black_box(guard.check(if k % 7 == 0 { f64::NAN } else { 100.0 - x }, Some(50.0)));
             if let Err(c) = lim.check_force(0.0, f64::NAN, 1.0) {
                 shared.bump(c);
