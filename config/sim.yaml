@@ -8,6 +8,7 @@ constrained_arm_sim:
     control_period: 0.001           # sim time per command (lockstep)
     lockstep_timeout: 0.05
     wait_for_command: true
+    command_timeout: 0.1            # drive-side watchdog: no command for 0.1 s → hold (0 = keep the last torque, docs/SAFETY.md)
     urdf: config/arm4dof.urdf
     tool_frame: tool0
     gravity: [0.0, 0.0, -9.81]

@@ -3,8 +3,9 @@
 # the simulator keeps integrating and publishing; restart the controller → it picks up
 # the running simulator (no simulator restart). Every torque finite and within limits,
 # both nodes exit 0 on SIGINT. Fails loudly when the binary, venv or cyclonedds is missing.
-# (The simulator-kill half lives in tests/python/pending/fault_kill_restart.sh until the
-# node has the supervisor's watchdog reporting and re-arm; see docs/SAFETY.md.)
+# The simulator runs with its default drive-side command watchdog (command_timeout 0.1 s:
+# it holds the arm while no controller commands it), so the restarted controller must
+# reconverge (--require-reconverge). The simulator-kill half is fault_kill_restart.sh.
 set -euo pipefail
 ROOT=$(d=$(cd "$(dirname "$0")" && pwd); while [ "$d" != / ] && ! [ -f "$d/Cargo.toml" -a -d "$d/crates" ]; do d=$(dirname "$d"); done; echo "$d")
 NETNS_RUN=${NETNS_RUN:-$ROOT/../shared/tools/netns-run}
@@ -18,7 +19,7 @@ fail() { echo "fault_controller_restart.sh: FAIL: $*" >&2; exit 1; }
 LOGDIR=$(mktemp -d /tmp/fault_ctl.XXXXXX)
 set +e
 timeout --kill-after=10 150 "$NETNS_RUN" "$PY" "$ROOT/tests/python/fault_kill_restart.py" --bin "$BIN" \
-  --parts controller --logdir "$LOGDIR" --sim-arg=-p --sim-arg=command_timeout:=0.1 "$@"
+  --parts controller --logdir "$LOGDIR" --require-reconverge "$@"
 rc=$?
 set -e
 if [ $rc -ne 0 ]; then

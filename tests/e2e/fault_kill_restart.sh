@@ -18,7 +18,7 @@ fail() { echo "fault_kill_restart.sh: FAIL: $*" >&2; exit 1; }
 LOGDIR=$(mktemp -d /tmp/fault_kr.XXXXXX)
 set +e
 timeout --kill-after=10 150 "$NETNS_RUN" "$PY" "$ROOT/tests/python/fault_kill_restart.py" --bin "$BIN" \
-  --parts sim,controller --logdir "$LOGDIR" --sim-arg=-p --sim-arg=command_timeout:=0.1 "$@"
+  --parts sim,controller --logdir "$LOGDIR" "$@"
 rc=$?
 set -e
 if [ $rc -ne 0 ]; then

@@ -73,7 +73,10 @@ def run_condition(a, peer, tm, dm, js, name, loss, delay):
     tm.last_t = None
     js.reset()
     logs = f"{a.logdir}/{name.replace(' ', '_').replace('%', 'pct')}"
-    sim = subprocess.Popen([a.bin, "sim", "--ros-args", "-p", "mode:=realtime", "-p", f"sensors.delay_s:={delay}"],
+    # command_timeout:=0: the table measures network + controller; the simulator's drive-side
+    # watchdog (default 0.1 s) would hold the arm during the longer command gaps under loss
+    sim = subprocess.Popen([a.bin, "sim", "--ros-args", "-p", "mode:=realtime", "-p", f"sensors.delay_s:={delay}",
+                            "-p", "command_timeout:=0.0"],
                            stdout=open(logs + "-sim.log", "w"), stderr=subprocess.STDOUT)
     time.sleep(0.7)
     ctl = subprocess.Popen([a.bin, "controller", "--ros-args", "-p", "state_rate_hz:=200.0",
