@@ -233,8 +233,8 @@ class Rig:
         if a.require_reconverge:
             self.wait_converged(a.converge_timeout, "restarted controller")
         else:
-            # the drive (simulator) held the last torque while no controller ran (no command
-            # watchdog on the sim side): the arm may have moved far; report, do not assert
+            # with command_timeout:=0 the drive (simulator) holds the last torque while no
+            # controller runs: the arm may have moved far; report, do not assert
             ok = self.wait_converged(min(10.0, a.converge_timeout), "restarted controller (informative)", required=False)
             if not ok:
                 print("  info the arm drifted under the held last torque while the controller was dead; "

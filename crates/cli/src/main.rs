@@ -40,6 +40,12 @@ enum Cmd {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
+    /// `param list | get NAME... | set NAME:=VALUE...` on a node's parameter services (ros2-client).
+    #[command(disable_help_flag = true)]
+    Param {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
     /// Start sim and controller as two processes over DDS and report convergence.
     #[command(disable_help_flag = true)]
     Demo {
@@ -57,5 +63,6 @@ fn main() -> ExitCode {
         Cmd::Sim { args } => node::sim_main(args),
         Cmd::Demo { args } => node::demo_main(args),
         Cmd::Call { args } => node::call_main(args),
+        Cmd::Param { args } => node::param_main(args),
     }
 }

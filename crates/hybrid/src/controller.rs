@@ -267,6 +267,29 @@ impl Controller {
         self.started
     }
 
+    pub(crate) fn n1_live(&self) -> usize {
+        self.n1
+    }
+
+    /// Installs validated live gains (`crate::live`): the rebuilt channels, c, K2 and the
+    /// configuration's copies. Integrators, reference and torque are untouched.
+    pub(crate) fn apply_live_gains(&mut self, g: &crate::live::LiveGains, new_ch: &[Option<smc::Channel>]) {
+        let n1 = self.n1;
+        for (slot, ch) in self.law.channels_mut().iter_mut().zip(new_ch) {
+            if let Some(c) = ch {
+                *slot = *c;
+            }
+        }
+        self.c[..n1].copy_from_slice(&g.c[..n1]);
+        for (dst, src) in [(&mut self.cfg.c, &g.c), (&mut self.cfg.wm, &g.wm), (&mut self.cfg.alpha, &g.alpha), (&mut self.cfg.beta, &g.beta)] {
+            for (d, s) in dst.iter_mut().zip(&src[..n1]) {
+                *d = *s;
+            }
+        }
+        self.cfg.k2 = g.k2;
+        self.k2 = if self.integrated { g.k2 } else { self.cfg.first_order_k2.unwrap_or(g.k2) };
+    }
+
     fn check_measurement(&self, m: &Measurement) -> Result<(), StepError> {
         let n = self.n;
         if m.q.len() != n {

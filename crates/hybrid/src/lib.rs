@@ -16,10 +16,12 @@ pub mod config;
 pub mod controller;
 pub mod gains;
 pub mod ik;
+pub mod live;
 pub mod plan;
 pub mod setpoint;
 
 pub use config::{ConfigError, ControllerConfig, GainBounds, Law, Mode, ObserverConfig, Start, SuperTwistingConfig, MAX_DOF};
 pub use controller::{Controller, Diagnostics, Measurement, Phase, StepError};
+pub use live::{GainError, LiveGains};
 pub use plan::{PlanError, Reference};
 pub use setpoint::{Setpoint, Target, MAX_POLY};

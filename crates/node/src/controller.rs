@@ -53,12 +53,12 @@ param_table! {
     wm: Vec<f64> = "gains.wm", DoubleArray, "[60.0, 30.0, 5.0]", Check::Range(0.0, 1e6), true, "Algorithm 1 amplitude WM (N·m/s) per q1 joint";
     alpha: Vec<f64> = "gains.alpha", DoubleArray, "[1.5, 1.5, 1.5]", Check::Range(1.0, 100.0), true, "Algorithm 1 α > 1 per q1 joint";
     beta: Vec<f64> = "gains.beta", DoubleArray, "[0.5, 0.5, 0.5]", Check::Range(0.5, 1.0), true, "Anticipation β ∈ [0.5, 1) per q1 joint";
-    noise_guard: Vec<f64> = "gains.noise_guard", DoubleArray, "[]", Check::Range(0.0, 1e3), true, "Singular-point detector minimum excursion per q1 joint (empty = none)";
+    noise_guard: Vec<f64> = "gains.noise_guard", DoubleArray, "[]", Check::Range(0.0, 1e3), false, "Singular-point detector minimum excursion per q1 joint (empty = none)";
     k2: f64 = "gains.k2", Double, "30.0", Check::Above(0.0, 1e6), true, "Force-loop gain K2 (v2 = +K2·sign(J2)·sign(λ−λd))";
     sign_j2: f64 = "gains.sign_j2", Double, "-1.0", Check::Range(-1.0, 1.0), false, "sign(J2) at the working configurations (+1 or -1)";
     first_order_gain: Vec<f64> = "gains.first_order_gain", DoubleArray, "[]", Check::Range(0.0, 1e5), false, "First-order baseline amplitude per q1 joint (law first_order)";
-    tau_max: Vec<f64> = "limits.tau_max", DoubleArray, "[]", Check::Range(0.0, 1e5), true, "Torque limit per joint (N·m); empty = URDF effort limits";
-    tau_rate_max: Vec<f64> = "limits.tau_rate_max", DoubleArray, "[]", Check::Range(0.0, 1e8), true, "Torque-rate limit per joint (N·m/s); empty = 1e4 each";
+    tau_max: Vec<f64> = "limits.tau_max", DoubleArray, "[]", Check::Range(0.0, 1e5), false, "Torque limit per joint (N·m); empty = URDF effort limits";
+    tau_rate_max: Vec<f64> = "limits.tau_rate_max", DoubleArray, "[]", Check::Range(0.0, 1e8), false, "Torque-rate limit per joint (N·m/s); empty = 1e4 each";
     force_min: f64 = "limits.force_min", Double, "0.0", Check::Range(0.0, 1e4), true, "Smallest accepted force setpoint (N)";
     force_max: f64 = "limits.force_max", Double, "60.0", Check::Range(0.0, 1e4), true, "Largest accepted force setpoint (N)";
     workspace: Vec<f64> = "limits.workspace", DoubleArray, "[-1.0, 1.0, -1.0, 1.0]", Check::Range(-100.0, 100.0), true, "Accepted tool targets on the plane: [x_min, x_max, y_min, y_max] (m)";
@@ -69,9 +69,9 @@ param_table! {
     ramp_policy: String = "limits.ramp_policy", Str, "stretch", Check::OneOf(&["stretch", "refuse"]), true, "A setpoint faster than limits.force_rate_max / limits.speed_max: stretch its ramp time to the shortest allowed one (refused only beyond limits.ramp_time_max), or refuse it (the previous setpoint stays)";
     contact_threshold: f64 = "contact_threshold", Double, "0.5", Check::Range(0.0, 1e4), false, "λ above this counts as contact (N)";
     sliding_threshold: f64 = "sliding_threshold", Double, "0.01", Check::Above(0.0, 1e3), false, "phase = sliding while max|s1| below this (rad/s)";
-    sp_force: f64 = "setpoint.force", Double, "10.0", Check::Range(0.0, 1e4), true, "Initial force setpoint λd (N)";
+    sp_force: f64 = "setpoint.force", Double, "10.0", Check::Range(0.0, 1e4), false, "Initial force setpoint λd (N)";
     sp_ramp: f64 = "setpoint.ramp_time", Double, "0.3", Check::Range(0.0, 100.0), true, "Default ramp time of a new setpoint (s) (used when a message gives none)";
-    sp_pitch: f64 = "setpoint.pitch", Double, "0.0", Check::Range(-3.2, 3.2), true, "Tool pitch ϑ = asin(−n·a) used for position setpoints (rad), when setpoint.keep_pitch is false";
+    sp_pitch: f64 = "setpoint.pitch", Double, "0.0", Check::Range(-3.2, 3.2), false, "Tool pitch ϑ = asin(−n·a) used for position setpoints (rad), when setpoint.keep_pitch is false";
     initial_tool: Vec<f64> = "setpoint.initial_tool", DoubleArray, "[]", Check::Range(-10.0, 10.0), false, "Initial position target [x, y, pitch] on the plane (m, m, rad); empty = hold the joint configuration found at start";
     gravity: Vec<f64> = "gravity", DoubleArray, "[0.0, 0.0, -9.81]", Check::Range(-100.0, 100.0), false, "Gravity of the nominal model (world, m/s²)";
     keep_pitch: bool = "setpoint.keep_pitch", Bool, "true", Check::Any, false, "Position setpoints keep the tool pitch measured at start";
@@ -327,7 +327,7 @@ fn configure_values(args: &[String]) -> Result<(RosArgs, ControllerParams, hybri
 }
 
 /// A `safety::ConfigError` names the supervisor's key; name the node parameter instead.
-fn translate_safety_error(e: safety::ConfigError) -> String {
+pub(crate) fn translate_safety_error(e: safety::ConfigError) -> String {
     let k = e.key.strip_prefix("safety.").unwrap_or(&e.key);
     let param = match k {
         "period_s" => "rate_hz".to_string(),
@@ -563,7 +563,11 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         tracing::info!("memory locked (mlockall)");
     }
     let name = ra.node_name(NODE_NAME).to_string();
-    let opts = params::node_options(CONTROLLER_PARAMS, &vals);
+    let rules_box = Arc::new(Mailbox::new(SetpointRules { lim: setpoint_limits(&p), default_ramp: p.sp_ramp }));
+    let live_box = Arc::new(crate::live::LiveBox::new(crate::live::live_control(&p, &cfg)));
+    lp.attach_live(live_box.clone());
+    let live: Arc<dyn params::LiveParams> = Arc::new(crate::live::ControllerLive::new(vals.clone(), p.clone(), cfg.clone(), rules_box.clone(), live_box.clone()));
+    let opts = params::node_options_live(CONTROLLER_PARAMS, &vals, Some(live));
     let (_ctx, mut node) = dds::open_node(&ra, NODE_NAME, opts).map_err(|e| (e, 1))?;
     let t = |n: &str| ra.resolve_topic(&name, n);
     let e = |x: String| (x, 1u8);
@@ -622,7 +626,6 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     let snap_box = Arc::new(Mailbox::new(Snapshot::default()));
     let pitch_cell = Arc::new(AtomicU64::new(p.sp_pitch.to_bits()));
     let rearm_flag = Arc::new(AtomicBool::new(false));
-    let rules_box = Arc::new(Mailbox::new(SetpointRules { lim: setpoint_limits(&p), default_ramp: p.sp_ramp }));
 
     tracing::info!(
         node = %fqn(&ra, NODE_NAME), rate_hz = p.rate_hz, trigger = %p.trigger, domain = dds::domain_id().unwrap_or(0),
@@ -654,12 +657,12 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     };
     // reporter
     let rep = {
-        let (stop, stats, snap) = (stop.clone(), stats.clone(), snap_box.clone());
+        let (stop, stats, snap, live) = (stop.clone(), stats.clone(), snap_box.clone(), live_box.clone());
         let p = p.clone();
         let n1 = cfg.n() - 1;
         std::thread::Builder::new()
             .name("ros-report".into())
-            .spawn(move || reporter(state_pub, diag_pub, p, n1, stop, stats, snap))
+            .spawn(move || reporter(state_pub, diag_pub, p, n1, stop, stats, snap, live))
             .map_err(|x| e(x.to_string()))?
     };
     // control thread
@@ -980,6 +983,9 @@ pub struct Loop {
     /// check: exact reference, and the law (re)starts from the measured state).
     sp_rate: safety::SetpointLimits,
     period_s: f64,
+    /// Run-time parameter changes (gains, ramp-rate limits), applied between steps.
+    live: Option<Arc<crate::live::LiveBox>>,
+    live_seen: u64,
 }
 
 /// What one period produced.
@@ -1016,6 +1022,28 @@ impl Loop {
             rearm_out: None,
             sp_rate: setpoint_limits(p),
             period_s: 1.0 / p.rate_hz,
+            live: None,
+            live_seen: 0,
+        }
+    }
+
+    /// New gains and ramp-rate limits from `ros2 param set` arrive here; each period
+    /// checks the version (one atomic load) and applies a new value before the step.
+    pub fn attach_live(&mut self, b: Arc<crate::live::LiveBox>) {
+        self.live = Some(b);
+    }
+
+    /// Applies a pending run-time parameter change (between two steps; allocation-free).
+    fn apply_live(&mut self) {
+        let Some(lc) = self.live.as_ref().and_then(|b| b.newer(&mut self.live_seen)) else { return };
+        self.sp_rate = lc.sp_rate;
+        let r = self.ctl.set_gains(&lc.gains);
+        if let Some(b) = &self.live {
+            match r {
+                Ok(true) => b.applied.fetch_add(1, Ordering::Relaxed),
+                Ok(false) => 0,
+                Err(_) => b.refused.fetch_add(1, Ordering::Relaxed),
+            };
         }
     }
 
@@ -1069,6 +1097,7 @@ impl Loop {
         counters: &Counters,
     ) -> Period {
         let n = self.n;
+        self.apply_live();
         let was_running = rearm && self.sup.state() == safety::State::Running;
         if rearm {
             self.sup.request_rearm();
@@ -1299,7 +1328,7 @@ fn control_loop(
 #[allow(clippy::too_many_arguments)]
 fn reporter(
     state_pub: Publisher<ControllerState>, diag_pub: Publisher<DiagnosticArray>, p: ControllerParams, n1: usize,
-    stop: Arc<AtomicBool>, stats: Arc<Stats>, snap: Arc<Mailbox<Snapshot>>,
+    stop: Arc<AtomicBool>, stats: Arc<Stats>, snap: Arc<Mailbox<Snapshot>>, live: Arc<crate::live::LiveBox>,
 ) {
     let state_period = if p.state_rate > 0.0 { Duration::from_secs_f64(1.0 / p.state_rate) } else { Duration::from_secs(3600) };
     let diag_period_ns = if p.diag_rate > 0.0 { (1e9 / p.diag_rate) as i64 } else { i64::MAX };
@@ -1359,6 +1388,8 @@ fn reporter(
                 kv("measurement_age_max_us", format!("{:.1}", a.max_us)),
                 kv("overruns", stats.overruns.load(Ordering::Relaxed).to_string()),
                 kv("rejected_inputs", stats.counters.total().to_string()),
+                kv("params.live_applied", live.applied.load(Ordering::Relaxed).to_string()),
+                kv("params.live_refused", live.refused.load(Ordering::Relaxed).to_string()),
                 kv("rss_mb", format!("{rss:.1}")),
                 kv("cpu_time_s", format!("{cpu:.2}")),
             ];

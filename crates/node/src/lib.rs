@@ -3,6 +3,7 @@
 pub mod params;
 pub mod controller;
 pub mod dds;
+pub mod live;
 pub mod demo;
 pub mod msgs;
 pub mod qos;
@@ -13,7 +14,7 @@ pub mod validate;
 
 pub use controller::controller_main;
 pub use demo::demo_main;
-pub use ros_cli::call_main;
+pub use ros_cli::{call_main, param_main};
 pub use sim_node::sim_main;
 
 /// tracing to stderr, `RUST_LOG` or info.

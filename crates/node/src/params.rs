@@ -695,25 +695,56 @@ mod tests {
     }
 }
 
+/// Run-time changes of the parameters marked `dynamic` (see [`node_options_live`]).
+pub trait LiveParams: Send + Sync {
+    /// Is `v` (already type- and range-checked against the table) acceptable now, given
+    /// the other current values? `Ok` for the current value itself.
+    fn check(&self, name: &str, v: &Value) -> Result<(), String>;
+    /// Applies an accepted value (hands it to the threads that use it).
+    fn apply(&self, name: &str, v: &Value) -> Result<(), String>;
+}
+
 /// NodeOptions declaring every resolved parameter, so `ros2 param list/get` answer (in
 /// the Fast DDS request layout ros2-client serves). Run-time changes are refused with a
 /// message naming the parameter: values are applied at start only (restart with `-p`).
 pub fn node_options(table: &'static [Spec], vals: &Values) -> ros2_client::NodeOptions {
+    node_options_live(table, vals, None)
+}
+
+/// As [`node_options`], and `ros2 param set` of a `dynamic` parameter goes through
+/// `live`: the validator checks type and range (the table's rule, as at start), then
+/// [`LiveParams::check`]; the set action calls [`LiveParams::apply`]. Other parameters
+/// keep refusing changes with "applied at start only". Without `live` every change is
+/// refused.
+pub fn node_options_live(table: &'static [Spec], vals: &Values, live: Option<std::sync::Arc<dyn LiveParams>>) -> ros2_client::NodeOptions {
     let mut o = ros2_client::NodeOptions::new().enable_rosout(true).start_parameter_services(true);
     for spec in table {
         if let Some(v) = vals.get(spec.name) {
             o = o.declare_parameter(spec.name, to_ros(v));
         }
     }
-    let current = vals.clone();
-    o.parameter_validator(Box::new(move |name: &str, v: &ros2_client::ParameterValue| {
+    let start = vals.clone();
+    let live_v = live.clone();
+    let o = o.parameter_validator(Box::new(move |name: &str, v: &ros2_client::ParameterValue| {
         match table.iter().find(|s| s.name == name) {
             None => Err(format!("unknown parameter '{name}'")),
             Some(spec) => match from_ros(spec, v) {
                 Err(e) => Err(e.to_string()),
-                Ok(x) if current.get(name) == Some(&x) => Ok(()), // the declaration itself
-                Ok(_) => Err(format!("parameter '{name}' is applied at start only in this version; restart with -p {name}:=...")),
+                Ok(x) => match (&live_v, spec.dynamic) {
+                    (Some(l), true) => l.check(name, &x).map_err(|e| format!("parameter '{name}': {e}")),
+                    _ if start.get(name) == Some(&x) => Ok(()), // the declaration itself
+                    _ => Err(format!("parameter '{name}' is applied at start only; restart with -p {name}:=...")),
+                },
             },
+        }
+    }));
+    o.parameter_set_action(Box::new(move |name: &str, v: &ros2_client::ParameterValue| {
+        match (&live, table.iter().find(|s| s.name == name)) {
+            (Some(l), Some(spec)) if spec.dynamic => {
+                let x = from_ros(spec, v).map_err(|e| e.to_string())?;
+                l.apply(name, &x)
+            }
+            _ => Ok(()),
         }
     }))
 }

@@ -1,4 +1,4 @@
-//! `hybrid-smc call …`: a small ROS 2 client for users without a ROS 2 installation
+//! `hybrid-smc call …` / `hybrid-smc param …`: a small ROS 2 client for users without a ROS 2 installation
 //! (and for the end-to-end tests), on ros2-client with the same service mapping as the
 //! nodes' servers.
 //!
@@ -6,9 +6,11 @@
 //! hybrid-smc call rearm            # /hybrid_smc_controller/rearm  (std_srvs/srv/Trigger)
 //! hybrid-smc call reset            # /constrained_arm_sim/reset    (std_srvs/srv/Trigger)
 //! hybrid-smc call /arm1/hybrid_smc_controller/rearm --timeout 10
+//! hybrid-smc param get limits.force_max          # rcl_interfaces parameter services
+//! hybrid-smc param set gains.k2:=20.0 limits.ramp_policy:=refuse
 //! ```
 //!
-//! Prints `success: <bool>` and `message: <text>`. Exit code 0 = success true, 1 = the
+//! `call` prints `success: <bool>` and `message: <text>`. Exit code 0 = success true, 1 = the
 //! service answered success false, 2 = bad command line, 3 = no answer (no such service
 //! on the domain, or no reply within `--timeout`).
 use std::process::ExitCode;
@@ -144,6 +146,208 @@ pub fn call_main(args: Vec<String>) -> ExitCode {
         }
         Err(e) => {
             eprintln!("hybrid-smc call: {e}");
+            ExitCode::from(3)
+        }
+    }
+}
+
+const PARAM_USAGE: &str = "usage: hybrid-smc param <list | get NAME... | set NAME:=VALUE...> [--node /fully/qualified/node] [--timeout SECONDS]\n\
+  Node default /hybrid_smc_controller. VALUE is a YAML literal (15.0, [1.0, 2.0], stretch); an integer\n\
+  given for a double parameter is sent as a double. Exit 0: all answered and accepted; 1: a set was\n\
+  refused or a name is unknown (the reason is printed); 2: usage; 3: no answer within the timeout (default 10 s).";
+
+/// A value for the wire: `text` parsed as YAML, shaped by the declared type `ptype`
+/// (rcl_interfaces/ParameterType; 0 = unknown: by the literal's own type).
+pub fn param_value(text: &str, ptype: u8) -> Result<ros2_client::ParameterValue, String> {
+    use ros2_client::parameters::raw::ParameterType as T;
+    use ros2_client::ParameterValue as P;
+    use serde_yaml::Value as Y;
+    let y: Y = serde_yaml::from_str(text).unwrap_or_else(|_| Y::String(text.to_string()));
+    let num = |y: &Y| y.as_f64().ok_or_else(|| format!("'{text}' is not a number"));
+    Ok(match (ptype, &y) {
+        (T::BOOL, Y::Bool(b)) => P::Boolean(*b),
+        (T::INTEGER, Y::Number(n)) if n.is_i64() => P::Integer(n.as_i64().unwrap_or_default()),
+        (T::DOUBLE, _) => P::Double(num(&y)?),
+        (T::STRING, Y::String(s)) => P::String(s.clone()),
+        (T::STRING, _) => P::String(text.to_string()),
+        (T::DOUBLE_ARRAY, Y::Sequence(s)) => P::DoubleArray(s.iter().map(num).collect::<Result<_, _>>()?),
+        (T::STRING_ARRAY, Y::Sequence(s)) => P::StringArray(s.iter().map(|e| e.as_str().map(str::to_string).ok_or_else(|| format!("'{text}' is not a list of strings"))).collect::<Result<_, _>>()?),
+        (T::NOT_SET, Y::Bool(b)) => P::Boolean(*b),
+        (T::NOT_SET, Y::Number(n)) if n.is_i64() => P::Integer(n.as_i64().unwrap_or_default()),
+        (T::NOT_SET, Y::Number(_)) => P::Double(num(&y)?),
+        (T::NOT_SET, Y::Sequence(s)) => P::DoubleArray(s.iter().map(num).collect::<Result<_, _>>()?),
+        (T::NOT_SET, _) => P::String(text.to_string()),
+        _ => return Err(format!("'{text}' does not fit the parameter's type ({ptype})")),
+    })
+}
+
+/// A parameter value as text (YAML-like, as `ros2 param get` shows it).
+pub fn show(v: &ros2_client::ParameterValue) -> String {
+    use ros2_client::ParameterValue as P;
+    match v {
+        P::NotSet => "(not set)".into(),
+        P::Boolean(b) => b.to_string(),
+        P::Integer(i) => i.to_string(),
+        P::Double(x) => format!("{x:?}"),
+        P::String(s) => s.clone(),
+        P::ByteArray(b) => format!("{b:?}"),
+        P::BooleanArray(b) => format!("{b:?}"),
+        P::IntegerArray(i) => format!("{i:?}"),
+        P::DoubleArray(x) => format!("[{}]", x.iter().map(|e| format!("{e:?}")).collect::<Vec<_>>().join(", ")),
+        P::StringArray(s) => format!("{s:?}"),
+    }
+}
+
+/// `hybrid-smc param …`
+pub fn param_main(args: Vec<String>) -> ExitCode {
+    use ros2_client::rcl_interfaces as rcl;
+    crate::init_logging();
+    let mut node_fqn = format!("/{}", crate::controller::NODE_NAME);
+    let mut timeout = 10.0f64;
+    let mut rest = Vec::new();
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            "-h" | "--help" => {
+                println!("{PARAM_USAGE}");
+                return ExitCode::SUCCESS;
+            }
+            "--node" | "--timeout" if i + 1 >= args.len() => {
+                eprintln!("hybrid-smc param: {} needs a value\n{PARAM_USAGE}", args[i]);
+                return ExitCode::from(2);
+            }
+            "--node" => {
+                node_fqn = args[i + 1].clone();
+                if !node_fqn.starts_with('/') {
+                    node_fqn.insert(0, '/');
+                }
+                i += 1;
+            }
+            "--timeout" => {
+                match args[i + 1].parse::<f64>() {
+                    Ok(t) if t.is_finite() && t > 0.0 && t <= 3600.0 => timeout = t,
+                    _ => {
+                        eprintln!("hybrid-smc param: --timeout '{}' is not a number of seconds in (0, 3600]", args[i + 1]);
+                        return ExitCode::from(2);
+                    }
+                }
+                i += 1;
+            }
+            a => rest.push(a.to_string()),
+        }
+        i += 1;
+    }
+    let Some(verb) = rest.first().cloned() else {
+        eprintln!("hybrid-smc param: list, get or set?\n{PARAM_USAGE}");
+        return ExitCode::from(2);
+    };
+    let items = rest[1..].to_vec();
+    let mut sets: Vec<(String, String)> = vec![];
+    match verb.as_str() {
+        "list" if items.is_empty() => {}
+        "get" if !items.is_empty() => {}
+        "set" if !items.is_empty() => {
+            for it in &items {
+                match it.split_once(":=") {
+                    Some((k, v)) if !k.is_empty() => sets.push((k.to_string(), v.to_string())),
+                    _ => {
+                        eprintln!("hybrid-smc param set: expected NAME:=VALUE, got '{it}'");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
+        }
+        _ => {
+            eprintln!("hybrid-smc param: bad command line\n{PARAM_USAGE}");
+            return ExitCode::from(2);
+        }
+    }
+    let run = || -> Result<Option<u8>, String> {
+        let (_ctx, mut node) = client_node("hybrid_smc_param")?;
+        let svc = |n: &str| dds::topic_name(&format!("{node_fqn}/{n}"));
+        let q = crate::qos::RELIABLE10;
+        let list: Client<rcl::ListParametersRequest, rcl::ListParametersResponse> = node
+            .create_client(ServiceMapping::Enhanced, &svc("list_parameters")?, &ServiceTypeName::new("rcl_interfaces", "ListParameters"), q.clone(), q.clone())
+            .map_err(|e| format!("{e:?}"))?;
+        let get: Client<rcl::GetParametersRequest, rcl::GetParametersResponse> = node
+            .create_client(ServiceMapping::Enhanced, &svc("get_parameters")?, &ServiceTypeName::new("rcl_interfaces", "GetParameters"), q.clone(), q.clone())
+            .map_err(|e| format!("{e:?}"))?;
+        let types: Client<rcl::GetParameterTypesRequest, rcl::GetParameterTypesResponse> = node
+            .create_client(ServiceMapping::Enhanced, &svc("get_parameter_types")?, &ServiceTypeName::new("rcl_interfaces", "GetParameterTypes"), q.clone(), q.clone())
+            .map_err(|e| format!("{e:?}"))?;
+        let set: Client<rcl::SetParametersRequest, rcl::SetParametersResponse> = node
+            .create_client(ServiceMapping::Enhanced, &svc("set_parameters")?, &ServiceTypeName::new("rcl_interfaces", "SetParameters"), q.clone(), q)
+            .map_err(|e| format!("{e:?}"))?;
+        let spinner = node.spinner().map_err(|e| format!("spinner: {e:?}"))?;
+        let verb = verb.clone();
+        let fut = async {
+            let mut bad = false;
+            match verb.as_str() {
+                "list" => {
+                    list.wait_for_service(&node).await;
+                    tokio::time::sleep(Duration::from_millis(50)).await;
+                    let r = list.async_call_service(rcl::ListParametersRequest { prefixes: vec![], depth: 0 }).await.map_err(|e| format!("{e:?}"))?;
+                    let mut names = r.result.names;
+                    names.sort();
+                    for n in names {
+                        println!("{n}");
+                    }
+                }
+                "get" => {
+                    get.wait_for_service(&node).await;
+                    tokio::time::sleep(Duration::from_millis(50)).await;
+                    let r = get.async_call_service(rcl::GetParametersRequest { names: items.clone() }).await.map_err(|e| format!("{e:?}"))?;
+                    for (k, n) in items.iter().enumerate() {
+                        let v = r.values.get(k).cloned().map(ros2_client::ParameterValue::from).unwrap_or(ros2_client::ParameterValue::NotSet);
+                        if v == ros2_client::ParameterValue::NotSet {
+                            bad = true;
+                        }
+                        println!("{n}: {}", show(&v));
+                    }
+                }
+                _ => {
+                    types.wait_for_service(&node).await;
+                    set.wait_for_service(&node).await;
+                    tokio::time::sleep(Duration::from_millis(50)).await;
+                    let names: Vec<String> = sets.iter().map(|(k, _)| k.clone()).collect();
+                    let t = types.async_call_service(rcl::GetParameterTypesRequest { names }).await.map_err(|e| format!("{e:?}"))?;
+                    let mut params = vec![];
+                    for (k, (n, v)) in sets.iter().enumerate() {
+                        let pv = param_value(v, t.values.get(k).copied().unwrap_or(0)).map_err(|e| format!("{n}: {e}"))?;
+                        params.push(ros2_client::parameters::raw::Parameter { name: n.clone(), value: pv.into() });
+                    }
+                    let r = set.async_call_service(rcl::SetParametersRequest { parameter: params }).await.map_err(|e| format!("{e:?}"))?;
+                    for (k, (n, v)) in sets.iter().enumerate() {
+                        match r.results.get(k) {
+                            Some(x) if x.successful => println!("{n}: set to {v}"),
+                            Some(x) => {
+                                bad = true;
+                                println!("{n}: refused: {}", x.reason);
+                            }
+                            None => {
+                                bad = true;
+                                println!("{n}: no result");
+                            }
+                        }
+                    }
+                }
+            }
+            Ok::<bool, String>(bad)
+        };
+        match run_with_spinner(spinner, Duration::from_secs_f64(timeout), fut)? {
+            None => Ok(None),
+            Some(Ok(bad)) => Ok(Some(if bad { 1 } else { 0 })),
+            Some(Err(e)) => Err(e),
+        }
+    };
+    match run() {
+        Ok(Some(code)) => ExitCode::from(code),
+        Ok(None) => {
+            eprintln!("hybrid-smc param: no answer from {node_fqn} within {timeout} s (is the node running on this ROS_DOMAIN_ID?)");
+            ExitCode::from(3)
+        }
+        Err(e) => {
+            eprintln!("hybrid-smc param: {e}");
             ExitCode::from(3)
         }
     }

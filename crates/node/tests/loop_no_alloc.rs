@@ -2,7 +2,8 @@
 //! safety supervisor, the law, the clamps) allocates nothing — on the nominal path and
 //! on every rejection / fault path: no new sample, stale data (watchdog), refused
 //! re-arm, accepted re-arm (bumpless law restart), a setpoint whose ramp is stretched to
-//! the rate limits, NaN input, velocity limit, and the
+//! the rate limits, gains and limits changed at run time (`ros2 param set`), NaN input,
+//! velocity limit, and the
 //! shutdown command — and the answer to the `~/rearm` service (the outcome put into
 //! its mailbox). A counting global allocator around each call.
 use std::sync::atomic::AtomicU64;
@@ -22,6 +23,7 @@ const MS: i64 = 1_000_000;
 struct Rig {
     lp: Loop,
     rearm_out: Arc<Mailbox<controller::RearmOutcome>>,
+    live: Arc<node::live::LiveBox>,
     sb: Mailbox<hybrid::Setpoint>,
     pitch: AtomicU64,
     counters: Counters,
@@ -42,6 +44,8 @@ impl Rig {
         let mut lp = Loop::new(ctl, sup, model, &plane, &p);
         let rearm_out = Arc::new(Mailbox::new(controller::RearmOutcome::default()));
         lp.attach_rearm_outcome(rearm_out.clone());
+        let live = Arc::new(node::live::LiveBox::new(node::live::live_control(&p, &cfg)));
+        lp.attach_live(live.clone());
         let mut js = JointSample { n: 4, ..Default::default() };
         js.q[..4].copy_from_slice(&[0.0, -0.5, 1.6, -0.1]);
         js.has_effort = true;
@@ -49,6 +53,7 @@ impl Rig {
         Rig {
             lp,
             rearm_out,
+            live,
             sb: Mailbox::new(hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp)),
             pitch: AtomicU64::new(0),
             counters: Counters::default(),
@@ -103,6 +108,25 @@ fn control_period_allocates_nothing_on_any_path() {
     let want = safety::QUINTIC_PEAK * (60.0 - from) / 500.0;
     assert!((r.lp.setpoint().ramp_time - want).abs() < 1e-9, "ramp {} (want {want})", r.lp.setpoint().ramp_time);
     assert_eq!(r.lp.sup.counters().get(safety::Counter::SetpointRampStretched), stretched0 + 1);
+    // `ros2 param set` of gains and ramp-rate limits: applied between two steps
+    let mut lc = node::live::live_control(&controller::ControllerParams::defaults(), r.lp.ctl.config());
+    lc.gains.k2 = 20.0;
+    lc.gains.wm[0] = 45.0;
+    lc.gains.c[2] = 6.0;
+    lc.sp_rate.max_force_rate = 50.0;
+    r.live.publish(lc);
+    let (n, st, _) = r.period(true, false);
+    total += n;
+    assert_eq!(st, safety::State::Running);
+    assert_eq!(r.lp.ctl.live_gains(), lc.gains);
+    assert_eq!(r.live.applied.load(std::sync::atomic::Ordering::Relaxed), 1);
+    let mut bad = lc;
+    bad.gains.beta[1] = 1.0; // outside [0.5, 1): the control thread refuses, nothing changes
+    r.live.publish(bad);
+    let (n, _, _) = r.period(true, false);
+    total += n;
+    assert_eq!(r.lp.ctl.live_gains(), lc.gains);
+    assert_eq!(r.live.refused.load(std::sync::atomic::Ordering::Relaxed), 1);
     // timer faster than the sensor: no new sample → nothing to publish
     let (n, st, publish) = r.period(false, false);
     total += n;
