@@ -85,36 +85,18 @@ impl SetpointLimits {
         if !(new_force >= self.force_min && new_force <= self.force_max) {
             return Err(Counter::SetpointForceRange);
         }
-        let mut d_pos = 0.0;
-        if let Some([x, y]) = new_pos {
-            if !(x.is_finite() && y.is_finite()) {
-                return Err(Counter::SetpointNonFinite);
-            }
-            let w = &self.workspace;
-            if !(x >= w[0] && x <= w[1] && y >= w[2] && y <= w[3]) {
-                return Err(Counter::SetpointWorkspace);
-            }
-            if current_pos[0].is_finite() && current_pos[1].is_finite() {
-                d_pos = ((x - current_pos[0]).powi(2) + (y - current_pos[1]).powi(2)).sqrt();
-            }
-        }
+        let d_pos = match new_pos {
+            Some(p) => self.check_target(current_pos, p)?,
+            None => 0.0,
+        };
         self.check_ramp_time(ramp_time)?;
         let d_force = if current_force.is_finite() { new_force - current_force } else { 0.0 };
         self.check_ramp_rates(d_force, d_pos, ramp_time)
     }
 
-    /// A new force setpoint (see [`Self::check_setpoint`]).
-    pub fn check_force(&self, current: f64, new: f64, ramp_time: f64) -> Result<RampCheck, Counter> {
-        if !new.is_finite() {
-            return Err(Counter::SetpointNonFinite);
-        }
-        self.check_setpoint(current, new, [f64::NAN; 2], None, ramp_time)
-    }
-
-    /// A new tool target on the plane (see [`Self::check_setpoint`]); the force is not
-    /// checked.
-    pub fn check_position(&self, current: [f64; 2], new: [f64; 2], ramp_time: f64) -> Result<RampCheck, Counter> {
-        let [x, y] = new;
+    /// A tool target: finite and inside the workspace box; returns its distance from
+    /// `current` (0 when the current position is not known).
+    fn check_target(&self, current: [f64; 2], [x, y]: [f64; 2]) -> Result<f64, Counter> {
         if !(x.is_finite() && y.is_finite()) {
             return Err(Counter::SetpointNonFinite);
         }
@@ -122,8 +104,19 @@ impl SetpointLimits {
         if !(x >= w[0] && x <= w[1] && y >= w[2] && y <= w[3]) {
             return Err(Counter::SetpointWorkspace);
         }
+        Ok(if current[0].is_finite() && current[1].is_finite() { ((x - current[0]).powi(2) + (y - current[1]).powi(2)).sqrt() } else { 0.0 })
+    }
+
+    /// A new force setpoint (see [`Self::check_setpoint`]).
+    pub fn check_force(&self, current: f64, new: f64, ramp_time: f64) -> Result<RampCheck, Counter> {
+        self.check_setpoint(current, new, [f64::NAN; 2], None, ramp_time)
+    }
+
+    /// A new tool target on the plane (see [`Self::check_setpoint`]); the force is not
+    /// checked.
+    pub fn check_position(&self, current: [f64; 2], new: [f64; 2], ramp_time: f64) -> Result<RampCheck, Counter> {
+        let d = self.check_target(current, new)?;
         self.check_ramp_time(ramp_time)?;
-        let d = if current[0].is_finite() && current[1].is_finite() { ((x - current[0]).powi(2) + (y - current[1]).powi(2)).sqrt() } else { 0.0 };
         self.check_ramp_rates(0.0, d, ramp_time)
     }
 }
