@@ -23,7 +23,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::{Matrix3, Vector3};
-use ros2_client::{Publisher, Server, ServiceMapping, ServiceTypeName, Subscription};
+use ros2_client::{Publisher, Subscription};
 use rustdds::mio1::{Events, Interest, Poll, Token};
 
 use crate::dds::{self, Mailbox};
@@ -568,7 +568,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     lp.attach_live(live_box.clone());
     let live: Arc<dyn params::LiveParams> = Arc::new(crate::live::ControllerLive::new(vals.clone(), p.clone(), cfg.clone(), rules_box.clone(), live_box.clone()));
     let opts = params::node_options_live(CONTROLLER_PARAMS, &vals, Some(live));
-    let (_ctx, mut node) = dds::open_node(&ra, NODE_NAME, opts).map_err(|e| (e, 1))?;
+    let (ctx, mut node) = dds::open_node(&ra, NODE_NAME, opts).map_err(|e| (e, 1))?;
     let t = |n: &str| ra.resolve_topic(&name, n);
     let e = |x: String| (x, 1u8);
     macro_rules! sub {
@@ -597,16 +597,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     let cmd_pub: Publisher<Float64MultiArrayOut> = publ!(Float64MultiArrayOut, "effort_controller/commands", "std_msgs", "Float64MultiArray", qos::RELIABLE10);
     let state_pub: Publisher<ControllerState> = publ!(ControllerState, "hybrid_smc/state", "hybrid_smc_msgs", "ControllerState", qos::RELIABLE10);
     let diag_pub: Publisher<DiagnosticArray> = publ!(DiagnosticArray, "/diagnostics", "diagnostic_msgs", "DiagnosticArray", qos::RELIABLE10);
-    let rearm_name = t("~/rearm");
-    let rearm_server: Server<msgs::TriggerRequest, msgs::TriggerResponse> = node
-        .create_server(
-            ServiceMapping::Enhanced,
-            &dds::topic_name(&rearm_name).map_err(e)?,
-            &ServiceTypeName::new("std_srvs", "Trigger"),
-            qos::RELIABLE10,
-            qos::RELIABLE10,
-        )
-        .map_err(|x| e(format!("service {rearm_name}: {x:?}")))?;
+    let rearm_server = crate::trigger_service::TriggerServer::new(&ctx, &mut node, &t("~/rearm")).map_err(e)?;
 
     let stop = dds::stop_flag();
     let spinner = dds::spawn_spinner(&mut node, stop.clone()).map_err(e)?;
@@ -650,10 +641,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     let srv = {
         let (stop, rf, rb) = (stop.clone(), rearm_flag.clone(), rearm_box.clone());
         let names = cfg.joint_names.clone();
-        std::thread::Builder::new()
-            .name("ros-rearm".into())
-            .spawn(move || rearm_service(rearm_server, rf, rb, names, stop, Duration::from_secs(1)))
-            .map_err(|x| e(x.to_string()))?
+        rearm_server.spawn("ros-rearm", stop, move || rearm_answer(&rf, &rb, &names, Duration::from_secs(1))).map_err(e)?
     };
     // reporter
     let rep = {
@@ -886,42 +874,18 @@ fn receiver(
     }
 }
 
-/// The `~/rearm` service (std_srvs/srv/Trigger): each request raises the same flag as
-/// the `hybrid_smc/rearm` topic, then waits until the control thread has decided it
-/// (`Loop::period` puts a [`RearmOutcome`]) and answers with the actual outcome.
-fn rearm_service(
-    mut server: Server<msgs::TriggerRequest, msgs::TriggerResponse>, flag: Arc<AtomicBool>, out: Arc<Mailbox<RearmOutcome>>,
-    names: Vec<String>, stop: Arc<AtomicBool>, answer_within: Duration,
-) {
-    let Ok(mut poll) = Poll::new() else {
-        tracing::error!("~/rearm service: mio poll failed; the service is not served");
-        return;
-    };
-    if poll.registry().register(&mut server, Token(0), Interest::READABLE).is_err() {
-        tracing::error!("~/rearm service: mio register failed; the service is not served");
-        return;
-    }
-    let mut ev = Events::with_capacity(8);
-    while !stop.load(Ordering::Relaxed) {
-        let _ = poll.poll(&mut ev, Some(Duration::from_millis(100)));
-        while let Ok(Some((id, _req))) = server.receive_request() {
-            let (s0, _) = out.get();
-            flag.store(true, Ordering::Relaxed);
-            let (s1, o) = out.wait_newer(s0, answer_within);
-            let (success, message) = if s1 == s0 {
-                (false, format!("no answer from the control thread within {:.1} s", answer_within.as_secs_f64()))
-            } else {
-                o.response(&names)
-            };
-            if success {
-                tracing::info!("~/rearm service: {message}");
-            } else {
-                tracing::warn!("~/rearm service: {message}");
-            }
-            if let Err(e) = server.send_response(id, msgs::TriggerResponse { success, message }) {
-                tracing::warn!("~/rearm service: response not sent: {e:?}");
-            }
-        }
+/// One `~/rearm` request (std_srvs/srv/Trigger, served by `crate::trigger_service` in
+/// both request layouts): raises the same flag as the `hybrid_smc/rearm` topic, then
+/// waits until the control thread has decided it (`Loop::period` puts a
+/// [`RearmOutcome`]) and answers with the actual outcome.
+fn rearm_answer(flag: &AtomicBool, out: &Mailbox<RearmOutcome>, names: &[String], answer_within: Duration) -> (bool, String) {
+    let (s0, _) = out.get();
+    flag.store(true, Ordering::Relaxed);
+    let (s1, o) = out.wait_newer(s0, answer_within);
+    if s1 == s0 {
+        (false, format!("no answer from the control thread within {:.1} s", answer_within.as_secs_f64()))
+    } else {
+        o.response(names)
     }
 }
 

@@ -10,6 +10,7 @@ pub mod qos;
 pub mod ros_cli;
 pub mod rt;
 pub mod sim_node;
+pub mod trigger_service;
 pub mod validate;
 
 pub use controller::controller_main;

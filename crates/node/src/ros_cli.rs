@@ -1,6 +1,7 @@
 //! `hybrid-smc call …` / `hybrid-smc param …`: a small ROS 2 client for users without a ROS 2 installation
-//! (and for the end-to-end tests), on ros2-client with the same service mapping as the
-//! nodes' servers.
+//! (and for the end-to-end tests), on ros2-client in the Fast DDS request layout
+//! (`ServiceMapping::Enhanced`; the nodes' Trigger servers also answer rmw_cyclonedds'
+//! layout, `crate::trigger_service`).
 //!
 //! ```text
 //! hybrid-smc call rearm            # /hybrid_smc_controller/rearm  (std_srvs/srv/Trigger)
@@ -71,12 +72,21 @@ pub fn call_trigger(service: &str, timeout: Duration) -> Result<Option<TriggerRe
         client.wait_for_service(&node).await;
         // matched; give the reliable writer a moment to learn the reader's locators
         tokio::time::sleep(Duration::from_millis(50)).await;
-        client.async_call_service(TriggerRequest::default()).await
+        let id = client.async_send_request(TriggerRequest::default()).await.map_err(|e| format!("{e:?}"))?;
+        // The reply topic carries the replies to every client of the service, also in
+        // rmw_cyclonedds' layout (crate::trigger_service), which this Fast DDS-layout
+        // client may fail to decode: skip those, keep the one for `id`.
+        loop {
+            match client.async_receive_response(id).await {
+                Ok(r) => break Ok::<_, String>(r),
+                Err(e) => tracing::debug!("call {service}: skipped a reply that is not for this client: {e:?}"),
+            }
+        }
     };
     match run_with_spinner(spinner, timeout, fut)? {
         None => Ok(None),
         Some(Ok(r)) => Ok(Some(r)),
-        Some(Err(e)) => Err(format!("call {service}: {e:?}")),
+        Some(Err(e)) => Err(format!("call {service}: {e}")),
     }
 }
 

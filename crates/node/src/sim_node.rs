@@ -20,15 +20,15 @@
 //!   `lockstep_timeout` the last state is published again);
 //! - `fast`: as realtime without sleeping.
 //!
-//! Service `~/reset` (std_srvs/srv/Trigger, Fast DDS request layout as ros2-client
-//! serves it): back to `q0`, time 0.
+//! Service `~/reset` (std_srvs/srv/Trigger, both the rmw_fastrtps and the rmw_cyclonedds
+//! request layout: `crate::trigger_service`): back to `q0`, time 0.
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::Vector3;
-use ros2_client::{NodeOptions, Publisher, Server, ServiceMapping, ServiceTypeName, Subscription};
+use ros2_client::{NodeOptions, Publisher, Subscription};
 use rustdds::mio1::{Events, Interest, Poll, Token};
 
 use crate::dds::{self, Mailbox};
@@ -37,6 +37,7 @@ use crate::param_table;
 use crate::params::{self, Check, RosArgs};
 use crate::qos;
 use crate::rt::{self, Ticker};
+use crate::trigger_service::TriggerServer;
 
 pub const NODE_NAME: &str = "constrained_arm_sim";
 
@@ -202,7 +203,7 @@ struct Pubs {
 
 fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q0: Vec<f64>) -> Result<(), String> {
     let name = ra.node_name(NODE_NAME).to_string();
-    let (_ctx, mut node) = dds::open_node(&ra, NODE_NAME, NodeOptions::new().enable_rosout(true))?;
+    let (ctx, mut node) = dds::open_node(&ra, NODE_NAME, NodeOptions::new().enable_rosout(true))?;
     let t = |n: &str| ra.resolve_topic(&name, n);
     let cmd_topic = t("effort_controller/commands");
     let tp = dds::topic(&node, &cmd_topic, "std_msgs", "Float64MultiArray", &qos::RELIABLE10)?;
@@ -218,16 +219,7 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
             clock: node.create_publisher(&tc, Some(qos::CLOCK)).map_err(|e| format!("{e:?}"))?,
         }
     };
-    let reset_name = t("~/reset");
-    let mut server: Server<msgs::TriggerRequest, msgs::TriggerResponse> = node
-        .create_server(
-            ServiceMapping::Enhanced,
-            &dds::topic_name(&reset_name)?,
-            &ServiceTypeName::new("std_srvs", "Trigger"),
-            qos::RELIABLE10,
-            qos::RELIABLE10,
-        )
-        .map_err(|e| format!("service {reset_name}: {e:?}"))?;
+    let reset_server = TriggerServer::new(&ctx, &mut node, &t("~/reset"))?;
 
     let stop = dds::stop_flag();
     let spinner = dds::spawn_spinner(&mut node, stop.clone())?;
@@ -238,16 +230,22 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     let rejected = Arc::new(AtomicU64::new(0));
     tracing::info!(node = %crate::controller::fqn(&ra, NODE_NAME), mode = %p.mode, joints = ?names, "simulator started");
 
-    // receiver: commands and the reset service
+    // ~/reset service: raises the flag the simulation loop acts on
+    let srv = {
+        let rr = reset_req.clone();
+        reset_server.spawn("ros-reset", stop.clone(), move || {
+            rr.store(true, Ordering::SeqCst);
+            (true, "reset to q0".into())
+        })?
+    };
+    // receiver: commands
     let rx = {
-        let (stop, cb, rr, rej) = (stop.clone(), cmd_box.clone(), reset_req.clone(), rejected.clone());
+        let (stop, cb, rej) = (stop.clone(), cmd_box.clone(), rejected.clone());
         std::thread::Builder::new()
             .name("ros-receive".into())
             .spawn(move || {
                 let Ok(mut poll) = Poll::new() else { return };
-                if poll.registry().register(&mut cmd_sub, Token(0), Interest::READABLE).is_err()
-                    || poll.registry().register(&mut server, Token(1), Interest::READABLE).is_err()
-                {
+                if poll.registry().register(&mut cmd_sub, Token(0), Interest::READABLE).is_err() {
                     tracing::error!("mio register failed");
                     return;
                 }
@@ -266,11 +264,6 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
                                 continue;
                             }
                             cb.put(Cmd::from_slice(&m.data));
-                        }
-                        while let Ok(Some((id, _req))) = server.receive_request() {
-                            any = true;
-                            rr.store(true, Ordering::SeqCst);
-                            let _ = server.send_response(id, msgs::TriggerResponse { success: true, message: "reset to q0".into() });
                         }
                         if !any {
                             break;
@@ -421,6 +414,7 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     }
     stop.store(true, Ordering::SeqCst);
     let _ = rx.join();
+    let _ = srv.join();
     let _ = spinner.join();
     if let Ok(path) = std::env::var("HYBRID_SMC_SIM_BENCH_REPORT") {
         let r = rtt.total();
