@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
-from cyclonedds.idl.types import float64, int32, sequence, uint8, uint32, uint64
+from cyclonedds.idl.types import float64, int32, int64, sequence, uint8, uint32, uint64
 
 
 @final
@@ -174,6 +174,46 @@ class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::Controlle
     overruns: uint64 = 0
     rejected_inputs: uint64 = 0
     steps: uint64 = 0
+
+
+# std_srvs/srv/Trigger (the nodes' ~/reset and ~/rearm) in the two ROS 2 service request
+# layouts. Both use DDS topics rq/<service>Request and rr/<service>Reply with these type names:
+# - Fast DDS layout (rmw_fastrtps, rmw_connextdds, ros2-client Enhanced, `hybrid-smc call`):
+#   the bare request / response; the call's id travels as the DDS sample identity and comes
+#   back as the reply's related_sample_identity inline QoS (cyclonedds-python cannot set or
+#   read it, so a Python client in this layout cannot tell its reply from another's);
+# - rmw_cyclonedds layout: rmw_cyclonedds' cdds_request_header_t {uint64 guid; int64 seq} as
+#   the leading members (guid = the instance handle of the client's request writer, seq
+#   counts its calls from 1); the server echoes both in the reply and the client keeps the
+#   replies carrying its own guid.
+@final
+@dataclass
+class TriggerRequest(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Request_"):
+    structure_needs_at_least_one_member: uint8 = 0
+
+
+@final
+@dataclass
+class TriggerResponse(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Response_"):
+    success: bool = False
+    message: str = ""
+
+
+@final
+@dataclass
+class TriggerRequestCyclone(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Request_"):
+    client_guid: uint64 = 0
+    sequence_number: int64 = 0
+    structure_needs_at_least_one_member: uint8 = 0
+
+
+@final
+@dataclass
+class TriggerResponseCyclone(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Response_"):
+    client_guid: uint64 = 0
+    sequence_number: int64 = 0
+    success: bool = False
+    message: str = ""
 
 
 # ControllerState.phase (msg/hybrid_smc_msgs/msg/ControllerState.msg). Peers go by phase_name so
