@@ -7,18 +7,12 @@
 # each request must be executed once, in its layout (tests/python/services_cyclone.py).
 # Everything DDS runs in ONE netns-run namespace. Extra arguments go to the peer:
 # `--expect-guid-xor 1` must make it fail. Cost ≈ 5 s; bounded: namespace 40 s.
-set -uo pipefail
-cd "$(dirname "$0")/../.."
-ROOT=$(pwd)
-NETNS_RUN="${NETNS_RUN:-$ROOT/../shared/tools/netns-run}"
-BIN="${HYBRID_SMC_BIN:-${CARGO_TARGET_DIR:-$ROOT/target}/release/hybrid-smc}"
-PY="${PYTHON:-$ROOT/.venv/bin/python}"
-[ -x "$BIN" ] || { echo "services_cyclone: no binary at $BIN (cargo build --release)"; exit 77; }
-[ -x "$PY" ] && "$PY" -c "import cyclonedds" 2>/dev/null || { echo "services_cyclone: no .venv with cyclonedds (tests/setup.sh)"; exit 77; }
-[ -x "$NETNS_RUN" ] || { echo "services_cyclone: netns-run not found"; exit 77; }
-LOGDIR=$(mktemp -d /tmp/services_cyclone.XXXXXX)
+. "$(dirname "$0")/lib/env.sh"
+need_peer
+cd "$ROOT"
 export BIN PY LOGDIR
 t0=$(date +%s)
+set +e
 timeout --kill-after=5 40 "$NETNS_RUN" bash -c '
   cd "'"$ROOT"'"
   export RUST_LOG=info   # the nodes log one line per served request, with its layout
@@ -31,6 +25,7 @@ timeout --kill-after=5 40 "$NETNS_RUN" bash -c '
   kill -INT $ctl $sim 2>/dev/null; wait
   exit $rc' services_cyclone "$@"
 rc=$?
+set -e
 t1=$(date +%s)
 if [ $rc -ne 0 ]; then
   for f in "$LOGDIR"/*.log; do echo "--- $f (tail)"; tail -15 "$f"; done
