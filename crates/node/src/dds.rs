@@ -82,28 +82,36 @@ impl<T: Copy> Mailbox<T> {
     }
 }
 
-/// Starts the ros2-client spinner on a small tokio runtime thread (needed for
-/// discovery/matching, parameter services and rosout). Returns the thread handle; it
-/// ends when `stop` is set.
+/// How often the spinner is polled. The ros2-client spinner also subscribes `/clock`
+/// (for its own sim time, which these nodes do not use): woken per sample, it cost the
+/// controller ≈ 1000 thread wake-ups/s and ≈ 5 % of a core beside a simulator
+/// publishing `/clock` at 1 kHz. Polled at this period instead, parameter requests and
+/// graph events wait at most this long; `/clock` samples just overwrite the reader's
+/// keep-last-1 slot in between.
+pub const SPIN_POLL: Duration = Duration::from_millis(20);
+
+/// Starts the ros2-client spinner on its own thread (needed for discovery/matching,
+/// parameter services and rosout), polled every [`SPIN_POLL`] with a no-op waker (the
+/// spinner is executor-agnostic: every poll re-checks all its streams). Returns the
+/// thread handle; it ends when `stop` is set.
 pub fn spawn_spinner(node: &mut Node, stop: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Result<std::thread::JoinHandle<()>, String> {
     let spinner = node.spinner().map_err(|e| format!("spinner: {e:?}"))?;
     let h = std::thread::Builder::new()
         .name("ros-spinner".into())
         .spawn(move || {
-            let rt = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
-                Ok(rt) => rt,
-                Err(e) => {
-                    tracing::error!("tokio runtime: {e}");
+            use std::future::Future;
+            use std::task::{Context, Poll};
+            let mut fut = Box::pin(spinner.spin());
+            let mut cx = Context::from_waker(futures::task::noop_waker_ref());
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                if let Poll::Ready(r) = fut.as_mut().poll(&mut cx) {
+                    if let Err(e) = r {
+                        tracing::error!("spinner ended: {e:?}");
+                    }
                     return;
                 }
-            };
-            rt.block_on(async move {
-                let task = tokio::spawn(spinner.spin());
-                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
-                    tokio::time::sleep(Duration::from_millis(50)).await;
-                }
-                task.abort();
-            });
+                std::thread::sleep(SPIN_POLL);
+            }
         })
         .map_err(|e| e.to_string())?;
     Ok(h)
