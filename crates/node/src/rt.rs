@@ -13,6 +13,35 @@ pub fn now_ns() -> i64 {
     ts.tv_sec as i64 * 1_000_000_000 + ts.tv_nsec as i64
 }
 
+/// CLOCK_REALTIME in nanoseconds since the Unix epoch.
+#[inline]
+pub fn realtime_ns() -> i64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: valid pointer to a timespec on the stack.
+    unsafe { libc::clock_gettime(libc::CLOCK_REALTIME, &mut ts) };
+    ts.tv_sec as i64 * 1_000_000_000 + ts.tv_nsec as i64
+}
+
+/// A receive time stamped on CLOCK_REALTIME (RustDDS stamps each incoming sample with
+/// `Timestamp::now()`) moved onto CLOCK_MONOTONIC, given both clocks read now. Falls
+/// back to `now_mono` when the stamp is missing or not within the last second (clock
+/// stepped): a sample can never look older than it is by more than the gap between the
+/// two clock reads.
+#[inline]
+pub fn monotonic_from_realtime(recv_rt_ns: Option<i64>, now_rt_ns: i64, now_mono_ns: i64) -> i64 {
+    match recv_rt_ns {
+        Some(r) => {
+            let age = now_rt_ns - r;
+            if (0..1_000_000_000).contains(&age) {
+                now_mono_ns - age
+            } else {
+                now_mono_ns
+            }
+        }
+        None => now_mono_ns,
+    }
+}
+
 /// Sleeps until the absolute CLOCK_MONOTONIC time `deadline_ns` (retries on EINTR).
 #[inline]
 pub fn sleep_until(deadline_ns: i64) {
@@ -83,6 +112,11 @@ impl Ticker {
     pub fn next_deadline(&self) -> i64 {
         self.next_ns
     }
+    /// Moves the next deadline (and the grid after it) by `ns`: the phase lock's slow
+    /// slew. Lateness and overruns stay measured against the moved deadlines.
+    pub fn shift(&mut self, ns: i64) {
+        self.next_ns += ns;
+    }
     /// The deadline to sleep to when the loop is ready at `now`: the next one, or after
     /// an overrun the first one still in the future (every skipped period counted).
     /// Pure, so the skip rule is tested without timing the machine.
@@ -101,6 +135,107 @@ impl Ticker {
         let late = now_ns() - deadline;
         self.next_ns += self.period_ns;
         (deadline, late)
+    }
+}
+
+/// Phase lock of the fixed-rate deadlines to a periodic input stream (joint states):
+/// like ros2_control's read → update → write, the tick should fall shortly after the
+/// sample arrives instead of up to a period later.
+///
+/// The arrival phase θ = arrival mod period (on CLOCK_MONOTONIC, independent of the
+/// deadlines, so moving them does not feed back into the estimate) is averaged as a
+/// unit phasor (exponential moving average): its angle is the expected arrival phase,
+/// its length R says how consistent the phase is. Locked while R is high (a stream at
+/// the control rate, or an integer fraction of it; a stream at an unrelated rate spreads
+/// θ and is not followed). While locked, each period the deadline is slewed toward
+/// θ̂ + lead by at most `max_step` (a rate change of max_step/period: still absolute
+/// deadlines at a fixed rate, never a burst). No samples → no correction: the ticker
+/// free-runs on the last phase.
+#[derive(Debug, Clone)]
+pub struct PhaseLock {
+    period_ns: i64,
+    lead_ns: i64,
+    max_step_ns: i64,
+    alpha: f64,
+    c: f64,
+    s: f64,
+    samples: u64,
+    last_arrival_ns: i64,
+    stale_after_ns: i64,
+    locked: bool,
+}
+
+impl PhaseLock {
+    /// R above this locks, below `UNLOCK_R` unlocks (hysteresis).
+    pub const LOCK_R: f64 = 0.6;
+    pub const UNLOCK_R: f64 = 0.4;
+    /// Samples before the estimate is trusted.
+    pub const MIN_SAMPLES: u64 = 20;
+
+    /// `lead_ns`: wanted time from the expected arrival to the deadline;
+    /// `max_step_ns`: largest deadline move per period.
+    pub fn new(period_ns: i64, lead_ns: i64, max_step_ns: i64) -> PhaseLock {
+        PhaseLock {
+            period_ns,
+            lead_ns,
+            max_step_ns: max_step_ns.max(0),
+            alpha: 0.02,
+            c: 0.0,
+            s: 0.0,
+            samples: 0,
+            last_arrival_ns: i64::MIN,
+            stale_after_ns: 20 * period_ns,
+            locked: false,
+        }
+    }
+    fn angle(&self, t_ns: i64) -> f64 {
+        (t_ns.rem_euclid(self.period_ns) as f64 / self.period_ns as f64) * std::f64::consts::TAU
+    }
+    /// One accepted sample's arrival time (monotonic ns).
+    pub fn observe(&mut self, arrival_ns: i64) {
+        let a = self.angle(arrival_ns);
+        let k = if self.samples < Self::MIN_SAMPLES { 1.0 / (self.samples + 1) as f64 } else { self.alpha };
+        self.c += k * (a.cos() - self.c);
+        self.s += k * (a.sin() - self.s);
+        self.samples += 1;
+        self.last_arrival_ns = arrival_ns;
+        let r = self.consistency();
+        if self.samples >= Self::MIN_SAMPLES && r >= Self::LOCK_R {
+            self.locked = true;
+        } else if r < Self::UNLOCK_R {
+            self.locked = false;
+        }
+    }
+    /// R ∈ [0, 1]: 1 = every arrival at the same phase.
+    pub fn consistency(&self) -> f64 {
+        (self.c * self.c + self.s * self.s).sqrt()
+    }
+    /// Locked and the stream alive at `now`.
+    pub fn active(&self, now_ns: i64) -> bool {
+        self.locked && now_ns.saturating_sub(self.last_arrival_ns) <= self.stale_after_ns
+    }
+    /// Expected arrival phase in [0, period) ns.
+    pub fn arrival_phase_ns(&self) -> i64 {
+        let a = self.s.atan2(self.c).rem_euclid(std::f64::consts::TAU);
+        ((a / std::f64::consts::TAU) * self.period_ns as f64) as i64 % self.period_ns
+    }
+    /// Signed distance (ns, in (-period/2, period/2]) from the wanted deadline phase
+    /// (expected arrival + lead) to `deadline_ns`: > 0 = the deadline is late.
+    pub fn error_ns(&self, deadline_ns: i64) -> i64 {
+        let p = self.period_ns;
+        let want = self.arrival_phase_ns() + self.lead_ns;
+        let mut e = (deadline_ns - want).rem_euclid(p);
+        if e > p / 2 {
+            e -= p;
+        }
+        e
+    }
+    /// The move to apply to the next deadline (0 when not active), |move| ≤ max_step.
+    pub fn correction(&self, next_deadline_ns: i64, now_ns: i64) -> i64 {
+        if !self.active(now_ns) {
+            return 0;
+        }
+        (-self.error_ns(next_deadline_ns)).clamp(-self.max_step_ns, self.max_step_ns)
     }
 }
 
@@ -242,6 +377,77 @@ mod tests {
         assert!(t.overruns >= 2, "overruns {}", t.overruns);
         assert_eq!((d2 - d1) % 1_000_000, 0, "deadlines stay on the period grid");
         assert!(late >= 0);
+    }
+
+    #[test]
+    fn realtime_stamp_to_monotonic() {
+        // received 300 µs ago on the realtime clock -> 300 µs before now on monotonic
+        assert_eq!(monotonic_from_realtime(Some(10_000_000), 10_300_000, 5_000_000), 4_700_000);
+        assert_eq!(monotonic_from_realtime(None, 10_300_000, 5_000_000), 5_000_000);
+        // from the future (clock read order) or absurdly old (clock stepped): now
+        assert_eq!(monotonic_from_realtime(Some(10_300_500), 10_300_000, 5_000_000), 5_000_000);
+        assert_eq!(monotonic_from_realtime(Some(0), 10_000_000_000, 5_000_000), 5_000_000);
+    }
+
+    /// Drives a ticker + phase lock on given times: a stream arriving at phase
+    /// `arr_phase` of the period with deterministic jitter. Returns the deadlines.
+    fn run_lock(pl: &mut PhaseLock, t: &mut Ticker, periods: i64, arr_phase: i64, stream: bool) -> Vec<i64> {
+        let p = t.period_ns();
+        let mut ds = Vec::new();
+        for k in 0..periods {
+            let d = t.skip_missed(t.next_deadline() - 1);
+            ds.push(d);
+            t.next_ns += p; // as after the sleep
+            if stream {
+                pl.observe(k * p + arr_phase + ((k * 7919) % 41 - 20) * 1000); // ±20 µs jitter
+            }
+            let c = pl.correction(t.next_deadline(), d);
+            t.shift(c);
+        }
+        ds
+    }
+
+    #[test]
+    fn phase_lock_slews_to_arrival_plus_lead() {
+        let p = 1_000_000;
+        let mut t = Ticker::new(p, 0);
+        let mut pl = PhaseLock::new(p, 100_000, 10_000);
+        // arrivals at phase 600 µs; deadlines start at phase 0: 500 µs to slew
+        let ds = run_lock(&mut pl, &mut t, 400, 600_000, true);
+        assert!(pl.active(*ds.last().unwrap()));
+        for w in ds.windows(2) {
+            let step = w[1] - w[0];
+            assert!((step - p).abs() <= 10_000, "period changed by more than the slew: {step}");
+        }
+        let ph = ds.last().unwrap().rem_euclid(p);
+        assert!((ph - 700_000).abs() < 15_000, "deadline phase {ph}, want ≈ 700 µs");
+        assert_eq!(t.overruns, 0);
+    }
+
+    #[test]
+    fn phase_lock_free_runs_without_stream_and_ignores_unrelated_rates() {
+        let p = 1_000_000;
+        let mut t = Ticker::new(p, 0);
+        let mut pl = PhaseLock::new(p, 100_000, 10_000);
+        run_lock(&mut pl, &mut t, 300, 300_000, true);
+        let ph = t.next_deadline().rem_euclid(p);
+        // stream stops: the grid keeps its phase, exactly one period per tick
+        let ds = run_lock(&mut pl, &mut t, 100, 0, false);
+        assert!(ds.windows(2).all(|w| w[1] - w[0] == p));
+        assert_eq!(t.next_deadline().rem_euclid(p), ph);
+        // a stream at 1.37 × the period: phases spread, no lock
+        let mut pl2 = PhaseLock::new(p, 100_000, 10_000);
+        for k in 0..2000i64 {
+            pl2.observe(k * 1_370_000);
+        }
+        assert!(!pl2.active(2000 * 1_370_000), "R = {}", pl2.consistency());
+        // a stream at twice the period is followed (same phase mod the period)
+        let mut pl3 = PhaseLock::new(p, 100_000, 10_000);
+        for k in 0..200i64 {
+            pl3.observe(k * 2_000_000 + 250_000);
+        }
+        assert!(pl3.active(199 * 2_000_000 + 250_000));
+        assert!((pl3.arrival_phase_ns() - 250_000).abs() < 1_000);
     }
 
     #[test]
