@@ -99,6 +99,8 @@ param_table! {
     lock_memory: bool = "rt.lock_memory", Bool, "false", Check::Any, false, "mlockall at start; fails loudly if refused";
     cpu: i64 = "rt.cpu", Int, "-1", Check::Range(-1.0, 1023.0), false, "Pin the control thread to this CPU (-1 = no pinning)";
     cpu_affinity: String = "rt.cpu_affinity", Str, "", Check::Any, false, "Pin the control thread to these CPUs, e.g. \"0,2-3\" (empty = rt.cpu); --cpu-affinity LIST; fails loudly if refused";
+    phase_lock: bool = "phase_lock.enabled", Bool, "true", Check::Any, false, "trigger:=timer: slew the tick phase (at most 1 % of a period per period) so the tick falls phase_lock.lead after the expected /joint_states arrival; free-running while the stream is absent or not at the control rate (or an integer fraction of it)";
+    phase_lead: f64 = "phase_lock.lead", Double, "0.0001", Check::Range(0.0, 0.1), false, "Wanted time from the expected /joint_states arrival to the tick (s); at most a quarter period is used";
 }
 
 /// Everything a step needs besides the law, produced by the control thread for the
@@ -141,6 +143,10 @@ pub struct Stats {
     pub counters: Counters,
     /// Stamp checks of the receiver (safety::Counter::Stamp*).
     pub stamps: safety::SharedCounters,
+    /// Phase lock following the joint-state stream, and the tick's distance from
+    /// (expected arrival + lead), ns.
+    pub phase_locked: AtomicBool,
+    pub phase_error_ns: std::sync::atomic::AtomicI64,
 }
 
 fn usage() -> String {
@@ -403,8 +409,6 @@ pub fn controller_main(args: Vec<String>) -> ExitCode {
 }
 
 struct Io {
-    js: Subscription<msgs::JointState>,
-    wr: Subscription<msgs::WrenchStamped>,
     sp_force: Subscription<msgs::Float64>,
     sp_pos: Subscription<msgs::PointStamped>,
     sp_joint: Subscription<msgs::Float64MultiArray>,
@@ -445,9 +449,9 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
             node.create_publisher::<$T>(&tp, Some($q)).map_err(|x| e(format!("publish {full}: {x:?}")))?
         }};
     }
+    let js_sub = sub!(msgs::JointState, "joint_states", "sensor_msgs", "JointState", qos::SENSOR_READER);
+    let wr_sub = sub!(msgs::WrenchStamped, "wrench", "geometry_msgs", "WrenchStamped", qos::SENSOR_READER);
     let io = Io {
-        js: sub!(msgs::JointState, "joint_states", "sensor_msgs", "JointState", qos::SENSOR_READER),
-        wr: sub!(msgs::WrenchStamped, "wrench", "geometry_msgs", "WrenchStamped", qos::SENSOR_READER),
         sp_force: sub!(msgs::Float64, "hybrid_smc/force_setpoint", "std_msgs", "Float64", qos::RELIABLE10),
         sp_pos: sub!(msgs::PointStamped, "hybrid_smc/position_setpoint", "geometry_msgs", "PointStamped", qos::RELIABLE10),
         sp_joint: sub!(msgs::Float64MultiArray, "hybrid_smc/joint_setpoint", "std_msgs", "Float64MultiArray", qos::RELIABLE10),
@@ -469,9 +473,10 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         steps: AtomicU64::new(0),
         counters: Counters::default(),
         stamps: safety::SharedCounters::default(),
+        phase_locked: AtomicBool::new(false),
+        phase_error_ns: std::sync::atomic::AtomicI64::new(0),
     });
-    let joint_box = Arc::new(Mailbox::new(JointSample::default()));
-    let wrench_box = Arc::new(Mailbox::new(WrenchSample::default()));
+    let intake = Intake::new(js_sub, wr_sub, cfg.joint_names.clone(), &p, stats.clone());
     let sp_box: Arc<Mailbox<hybrid::Setpoint>> = Arc::new(Mailbox::new(hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp)));
     let snap_box = Arc::new(Mailbox::new(Snapshot::default()));
     let pitch_cell = Arc::new(AtomicU64::new(p.sp_pitch.to_bits()));
@@ -484,7 +489,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
 
     // receiver
     let rx = {
-        let (stop, stats, jb, wb, sb) = (stop.clone(), stats.clone(), joint_box.clone(), wrench_box.clone(), sp_box.clone());
+        let (stop, stats, sb) = (stop.clone(), stats.clone(), sp_box.clone());
         let names = cfg.joint_names.clone();
         let q2i = cfg.q2_index().unwrap_or(0);
         let p = p.clone();
@@ -492,7 +497,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         let rf = rearm_flag.clone();
         std::thread::Builder::new()
             .name("ros-receive".into())
-            .spawn(move || receiver(io, names, q2i, p, pc, stop, stats, jb, wb, sb, rf))
+            .spawn(move || receiver(io, names, q2i, p, pc, stop, stats, sb, rf))
             .map_err(|x| e(x.to_string()))?
     };
     // reporter
@@ -508,13 +513,13 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     // control thread
     let ctl_thread = {
         let (stop, stats) = (stop.clone(), stats.clone());
-        let (jb, wb, sb, snap) = (joint_box.clone(), wrench_box.clone(), sp_box.clone(), snap_box.clone());
+        let (sb, snap) = (sp_box.clone(), snap_box.clone());
         let p2 = p.clone();
         let pc = pitch_cell.clone();
         let rf = rearm_flag.clone();
         std::thread::Builder::new()
             .name("control".into())
-            .spawn(move || control_loop(lp, plane, p2, pc, cmd_pub, stop, stats, jb, wb, sb, snap, rf))
+            .spawn(move || control_loop(lp, plane, p2, pc, cmd_pub, stop, stats, intake, sb, snap, rf))
             .map_err(|x| e(x.to_string()))?
     };
     let ctl_result = ctl_thread.join().unwrap_or(Err("control thread panicked".into()));
@@ -534,9 +539,10 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         let c = stats.compute.total();
         let a = stats.age.total();
         let s = format!(
-            "{{\"steps\": {}, \"overruns\": {}, \"lateness_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"compute_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"age_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {:.1}, \"cpu_s\": {:.3}, \"rejected\": {}}}\n",
+            "{{\"steps\": {}, \"overruns\": {}, \"lateness_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"compute_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"age_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {:.1}, \"cpu_s\": {:.3}, \"rejected\": {}, \"phase_locked\": {}, \"phase_error_us\": {:.1}}}\n",
             stats.steps.load(Ordering::Relaxed), stats.overruns.load(Ordering::Relaxed),
-            tot.p50_us, tot.p99_us, tot.max_us, c.p50_us, c.p99_us, c.max_us, a.p50_us, a.p99_us, a.max_us, rss, cpu, stats.counters.total()
+            tot.p50_us, tot.p99_us, tot.max_us, c.p50_us, c.p99_us, c.max_us, a.p50_us, a.p99_us, a.max_us, rss, cpu, stats.counters.total(),
+            stats.phase_locked.load(Ordering::Relaxed), stats.phase_error_ns.load(Ordering::Relaxed) as f64 * 1e-3
         );
         let _ = std::fs::write(path, s);
     }
@@ -546,7 +552,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
 #[allow(clippy::too_many_arguments)]
 fn receiver(
     mut io: Io, names: Vec<String>, q2i: usize, p: ControllerParams, pitch: Arc<AtomicU64>, stop: Arc<AtomicBool>, stats: Arc<Stats>,
-    jb: Arc<Mailbox<JointSample>>, wb: Arc<Mailbox<WrenchSample>>, sb: Arc<Mailbox<hybrid::Setpoint>>, rearm: Arc<AtomicBool>,
+    sb: Arc<Mailbox<hybrid::Setpoint>>, rearm: Arc<AtomicBool>,
 ) {
     let mut poll = match Poll::new() {
         Ok(p) => p,
@@ -557,9 +563,7 @@ fn receiver(
         }
     };
     let reg = poll.registry();
-    let ok = reg.register(&mut io.js, Token(0), Interest::READABLE).is_ok()
-        && reg.register(&mut io.wr, Token(1), Interest::READABLE).is_ok()
-        && reg.register(&mut io.sp_force, Token(2), Interest::READABLE).is_ok()
+    let ok = reg.register(&mut io.sp_force, Token(2), Interest::READABLE).is_ok()
         && reg.register(&mut io.sp_pos, Token(3), Interest::READABLE).is_ok()
         && reg.register(&mut io.sp_joint, Token(4), Interest::READABLE).is_ok()
         && reg.register(&mut io.sp_hyb, Token(5), Interest::READABLE).is_ok()
@@ -570,24 +574,6 @@ fn receiver(
         return;
     }
     let mut events = Events::with_capacity(64);
-    // One StampGuard per stream. Reference clock: the last accepted stamp extrapolated
-    // on the monotonic clock (sim time has no /clock here), only while the stream is
-    // fresh; after a silence longer than the watchdog age the distance check is off so
-    // that a restarted publisher (stamps back to 0) is re-synchronised after
-    // stamps.resync_after consecutive non-decreasing samples.
-    let limits = safety::StampLimits { max_future_s: p.stamp_future, max_past_s: p.stamp_past, resync_after: p.stamp_resync.clamp(0, u32::MAX as i64) as u32 };
-    let mut g_js = safety::StampGuard::new(limits.clone());
-    let mut g_wr = safety::StampGuard::new(limits);
-    let (mut js_arr, mut wr_arr) = (0i64, 0i64);
-    let max_age_ns = (p.max_age * 1e9) as i64;
-    let reference = |g: &safety::StampGuard, last_arrival: i64, now: i64| -> Option<f64> {
-        if last_arrival != 0 && now - last_arrival <= max_age_ns && g.last().is_finite() {
-            Some(g.last() + (now - last_arrival) as f64 * 1e-9)
-        } else {
-            None
-        }
-    };
-    let sc = &stats.stamps;
     let n1 = names.len() - 1;
     let c = &stats.counters;
     let ws = &p.workspace;
@@ -602,55 +588,6 @@ fn receiver(
         // Drain every reader every wake-up (edge-triggered; cheap when empty).
         loop {
             let mut any = false;
-            while let Ok(Some((m, _))) = io.js.take() {
-                any = true;
-                let arrival = rt::now_ns();
-                match validate::joint_state(&m, &names, f64::NEG_INFINITY) {
-                    Ok(mut s) => match g_js.check(s.stamp, reference(&g_js, js_arr, arrival)) {
-                        Ok(ok) => {
-                            if ok == safety::StampOk::Resync {
-                                sc.bump(safety::Counter::StampResync);
-                                tracing::warn!(stamp = s.stamp, "joint_states: new time base accepted (publisher restarted)");
-                            }
-                            js_arr = arrival;
-                            s.arrival_ns = arrival;
-                            jb.put(s);
-                        }
-                        Err(k) => {
-                            sc.bump(k);
-                            c.reject(Reject::JointTimeBackwards, &format!("{}: stamp {} (last accepted {})", k.name(), s.stamp, g_js.last()));
-                        }
-                    },
-                    Err((r, why)) => c.reject(r, &why),
-                }
-            }
-            while let Ok(Some((m, _))) = io.wr.take() {
-                any = true;
-                let arrival = rt::now_ns();
-                let f = [m.wrench.force.x, m.wrench.force.y, m.wrench.force.z];
-                let tq = [m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z];
-                let t = m.header.stamp.as_secs();
-                if !validate::finite(&f) || !validate::finite(&tq) {
-                    c.reject(Reject::WrenchNonFinite, &format!("force {f:?} torque {tq:?}"));
-                } else if !p.wrench_frame_id.is_empty() && m.header.frame_id != p.wrench_frame_id {
-                    c.reject(Reject::WrenchFrame, &format!("frame '{}' (expected '{}')", m.header.frame_id, p.wrench_frame_id));
-                } else {
-                    match g_wr.check(t, reference(&g_wr, wr_arr, arrival)) {
-                        Ok(ok) => {
-                            if ok == safety::StampOk::Resync {
-                                sc.bump(safety::Counter::StampResync);
-                                tracing::warn!(stamp = t, "wrench: new time base accepted (publisher restarted)");
-                            }
-                            wr_arr = arrival;
-                            wb.put(WrenchSample { stamp: t, arrival_ns: arrival, force: f });
-                        }
-                        Err(k) => {
-                            sc.bump(k);
-                            c.reject(Reject::WrenchTimeBackwards, &format!("{}: stamp {t} (last accepted {})", k.name(), g_wr.last()));
-                        }
-                    }
-                }
-            }
             while let Ok(Some((m, _))) = io.sp_force.take() {
                 any = true;
                 if !m.data.is_finite() {
@@ -715,6 +652,164 @@ fn receiver(
             if !any {
                 break;
             }
+        }
+    }
+}
+
+/// Joint-state and wrench intake, owned by the control thread: it takes the samples
+/// straight from the RustDDS readers at the tick (timer mode) or when they arrive
+/// (lock-step, mio poll on the two readers) — no receive thread and no mailbox hop in
+/// between — validates them (counted per reason, never reaching the torque) and keeps
+/// the newest of each. `arrival_ns` of a sample is RustDDS's receive time of it (moved
+/// onto CLOCK_MONOTONIC), not the time the control thread took it: ages, the watchdog
+/// and the phase lock see when the sample really came in. Deserialising a sample
+/// allocates inside ros2-client (names, arrays); the control step itself does not.
+pub struct Intake {
+    js: Subscription<msgs::JointState>,
+    wr: Subscription<msgs::WrenchStamped>,
+    names: Vec<String>,
+    wrench_frame_id: String,
+    g_js: safety::StampGuard,
+    g_wr: safety::StampGuard,
+    max_age_ns: i64,
+    stats: Arc<Stats>,
+    /// Newest accepted joint sample and how many were accepted (0 = none yet).
+    pub joint: (u64, JointSample),
+    /// Newest accepted wrench sample and how many were accepted.
+    pub wrench: (u64, WrenchSample),
+}
+
+impl Intake {
+    fn new(js: Subscription<msgs::JointState>, wr: Subscription<msgs::WrenchStamped>, names: Vec<String>, p: &ControllerParams, stats: Arc<Stats>) -> Intake {
+        // One StampGuard per stream. Reference clock: the last accepted stamp extrapolated
+        // on the monotonic clock (sim time has no /clock here), only while the stream is
+        // fresh; after a silence longer than the watchdog age the distance check is off so
+        // that a restarted publisher (stamps back to 0) is re-synchronised after
+        // stamps.resync_after consecutive non-decreasing samples.
+        let limits = safety::StampLimits { max_future_s: p.stamp_future, max_past_s: p.stamp_past, resync_after: p.stamp_resync.clamp(0, u32::MAX as i64) as u32 };
+        Intake {
+            js,
+            wr,
+            names,
+            wrench_frame_id: p.wrench_frame_id.clone(),
+            g_js: safety::StampGuard::new(limits.clone()),
+            g_wr: safety::StampGuard::new(limits),
+            max_age_ns: (p.max_age * 1e9) as i64,
+            stats,
+            joint: (0, JointSample::default()),
+            wrench: (0, WrenchSample::default()),
+        }
+    }
+
+    fn reference(g: &safety::StampGuard, last_arrival: i64, now: i64, max_age_ns: i64) -> Option<f64> {
+        if last_arrival != 0 && now - last_arrival <= max_age_ns && g.last().is_finite() {
+            Some(g.last() + (now - last_arrival) as f64 * 1e-9)
+        } else {
+            None
+        }
+    }
+
+    /// RustDDS's receive time of a sample on CLOCK_MONOTONIC.
+    fn arrival(info: &ros2_client::MessageInfo) -> i64 {
+        let now = rt::now_ns();
+        rt::monotonic_from_realtime(info.received_timestamp().map(|t| t.to_nanos()), rt::realtime_ns(), now)
+    }
+
+    /// Takes every sample waiting in both readers (non-blocking). Returns whether a new
+    /// joint sample was accepted. A sample that fails to deserialise is skipped (RustDDS
+    /// advances past it); at most 64 per reader per call.
+    pub fn drain(&mut self) -> bool {
+        let mut new_js = false;
+        let c = &self.stats.counters;
+        let sc = &self.stats.stamps;
+        for _ in 0..64 {
+            let (m, info) = match self.js.take() {
+                Ok(Some(x)) => x,
+                Ok(None) => break,
+                Err(_) => continue,
+            };
+            let arrival = Self::arrival(&info);
+            match validate::joint_state(&m, &self.names, f64::NEG_INFINITY) {
+                Ok(mut s) => match self.g_js.check(s.stamp, Self::reference(&self.g_js, self.joint.1.arrival_ns, arrival, self.max_age_ns)) {
+                    Ok(ok) => {
+                        if ok == safety::StampOk::Resync {
+                            sc.bump(safety::Counter::StampResync);
+                            tracing::warn!(stamp = s.stamp, "joint_states: new time base accepted (publisher restarted)");
+                        }
+                        s.arrival_ns = arrival;
+                        self.joint = (self.joint.0 + 1, s);
+                        new_js = true;
+                    }
+                    Err(k) => {
+                        sc.bump(k);
+                        c.reject(Reject::JointTimeBackwards, &format_args!("{}: stamp {} (last accepted {})", k.name(), s.stamp, self.g_js.last()));
+                    }
+                },
+                Err((r, why)) => c.reject(r, &why),
+            }
+        }
+        for _ in 0..64 {
+            let (m, info) = match self.wr.take() {
+                Ok(Some(x)) => x,
+                Ok(None) => break,
+                Err(_) => continue,
+            };
+            let arrival = Self::arrival(&info);
+            let f = [m.wrench.force.x, m.wrench.force.y, m.wrench.force.z];
+            let tq = [m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z];
+            let t = m.header.stamp.as_secs();
+            if !validate::finite(&f) || !validate::finite(&tq) {
+                c.reject(Reject::WrenchNonFinite, &format_args!("force {f:?} torque {tq:?}"));
+            } else if !self.wrench_frame_id.is_empty() && m.header.frame_id != self.wrench_frame_id {
+                c.reject(Reject::WrenchFrame, &format_args!("frame '{}' (expected '{}')", m.header.frame_id, self.wrench_frame_id));
+            } else {
+                match self.g_wr.check(t, Self::reference(&self.g_wr, self.wrench.1.arrival_ns, arrival, self.max_age_ns)) {
+                    Ok(ok) => {
+                        if ok == safety::StampOk::Resync {
+                            sc.bump(safety::Counter::StampResync);
+                            tracing::warn!(stamp = t, "wrench: new time base accepted (publisher restarted)");
+                        }
+                        self.wrench = (self.wrench.0 + 1, WrenchSample { stamp: t, arrival_ns: arrival, force: f });
+                    }
+                    Err(k) => {
+                        sc.bump(k);
+                        c.reject(Reject::WrenchTimeBackwards, &format_args!("{}: stamp {t} (last accepted {})", k.name(), self.g_wr.last()));
+                    }
+                }
+            }
+        }
+        new_js
+    }
+
+    /// Registers both readers with `poll` (lock-step mode).
+    fn register(&mut self, poll: &Poll) -> std::io::Result<()> {
+        poll.registry().register(&mut self.js, Token(0), Interest::READABLE)?;
+        poll.registry().register(&mut self.wr, Token(1), Interest::READABLE)
+    }
+
+    /// Lock-step: waits until a joint sample newer than `seen` and the wrench of the same
+    /// sample (published just before the joint state; at most 20 ms more) are in, or
+    /// `timeout` passes without a new joint sample.
+    fn wait_newer(&mut self, poll: &mut Poll, events: &mut Events, seen: u64, timeout: Duration) {
+        let start = rt::now_ns();
+        let timeout_ns = timeout.as_nanos() as i64;
+        let mut got_js: Option<i64> = None;
+        loop {
+            self.drain();
+            let now = rt::now_ns();
+            let left = if self.joint.0 != seen {
+                let t = *got_js.get_or_insert(now);
+                if self.wrench.1.stamp >= self.joint.1.stamp || now - t >= 20_000_000 {
+                    return;
+                }
+                20_000_000 - (now - t)
+            } else {
+                if now - start >= timeout_ns {
+                    return;
+                }
+                timeout_ns - (now - start)
+            };
+            let _ = poll.poll(events, Some(Duration::from_nanos(left as u64)));
         }
     }
 }
@@ -931,7 +1026,7 @@ impl Loop {
 #[allow(clippy::too_many_arguments)]
 fn control_loop(
     mut lp: Loop, plane: arm::Plane, p: ControllerParams, pitch: Arc<AtomicU64>, cmd_pub: Publisher<Float64MultiArrayOut>,
-    stop: Arc<AtomicBool>, stats: Arc<Stats>, jb: Arc<Mailbox<JointSample>>, wb: Arc<Mailbox<WrenchSample>>,
+    stop: Arc<AtomicBool>, stats: Arc<Stats>, mut intake: Intake,
     sb: Arc<Mailbox<hybrid::Setpoint>>, snap_box: Arc<Mailbox<Snapshot>>, rearm: Arc<AtomicBool>,
 ) -> Result<(), String> {
     apply_rt(&p)?;
@@ -941,6 +1036,13 @@ fn control_loop(
     // lock-step: wake at least every half watchdog age so a dead publisher is seen
     let wait_timeout = Duration::from_nanos(((p.max_age * 0.5 * 1e9) as u64).clamp(1_000_000, 100_000_000));
     let mut ticker = Ticker::new(period_ns, rt::now_ns());
+    let lead_ns = ((p.phase_lead * 1e9) as i64).min(period_ns / 4);
+    let mut phase = (p.phase_lock && !lockstep).then(|| rt::PhaseLock::new(period_ns, lead_ns, period_ns / 100));
+    let mut poll = Poll::new().map_err(|e| format!("mio poll: {e}"))?;
+    let mut events = Events::with_capacity(8);
+    if lockstep {
+        intake.register(&poll).map_err(|e| format!("cannot register the joint_states / wrench readers with mio: {e}"))?;
+    }
     let mut out = Float64MultiArrayOut::default();
     let mut last_seq = 0u64;
     let mut snap = Snapshot { n, ..Default::default() };
@@ -952,25 +1054,22 @@ fn control_loop(
     let mut last_state = safety::State::Inactive;
     while !stop.load(Ordering::Relaxed) {
         let (wake_ns, late_ns) = if lockstep {
-            let (seq, js) = jb.wait_newer(last_seq, wait_timeout);
-            if seq != last_seq {
-                // the wrench of the same sample (published just before the joint state)
-                let mut w = wb.get();
-                let t_wait = rt::now_ns();
-                while w.1.stamp < js.stamp && rt::now_ns() - t_wait < 20_000_000 {
-                    w = wb.wait_newer(w.0, Duration::from_millis(2));
-                }
-                last_seq = seq;
-            }
+            intake.wait_newer(&mut poll, &mut events, last_seq, wait_timeout);
+            last_seq = intake.joint.0;
             (rt::now_ns(), 0)
         } else {
             let (deadline, late) = ticker.wait();
             stats.overruns.store(ticker.overruns, Ordering::Relaxed);
             stats.lateness.record(late);
+            if intake.drain() {
+                if let Some(pl) = phase.as_mut() {
+                    pl.observe(intake.joint.1.arrival_ns);
+                }
+            }
             (deadline + late, late)
         };
-        let (seq, js) = jb.get();
-        let (_, w) = wb.get();
+        let (seq, js) = intake.joint;
+        let (_, w) = intake.wrench;
         let now = rt::now_ns();
         let rq = rearm.swap(false, Ordering::Relaxed);
         let t0 = now;
@@ -999,6 +1098,13 @@ fn control_loop(
         }
         let done = rt::now_ns();
         let compute = done - wake_ns.min(t0);
+        if let Some(pl) = phase.as_ref() {
+            // slew the next deadline toward expected arrival + lead (no-op when not locked)
+            ticker.shift(pl.correction(ticker.next_deadline(), done));
+            let on = pl.active(done);
+            stats.phase_locked.store(on, Ordering::Relaxed);
+            stats.phase_error_ns.store(if on { pl.error_ns(ticker.next_deadline()) } else { 0 }, Ordering::Relaxed);
+        }
         if per.stepped {
             stats.compute.record(compute);
             stats.age.record(done - js.arrival_ns);
@@ -1106,6 +1212,8 @@ fn reporter(
                 kv("measurement_age_p99_us", format!("{:.1}", a.p99_us)),
                 kv("measurement_age_max_us", format!("{:.1}", a.max_us)),
                 kv("overruns", stats.overruns.load(Ordering::Relaxed).to_string()),
+                kv("phase_lock.locked", stats.phase_locked.load(Ordering::Relaxed).to_string()),
+                kv("phase_lock.error_us", format!("{:.1}", stats.phase_error_ns.load(Ordering::Relaxed) as f64 * 1e-3)),
                 kv("rejected_inputs", stats.counters.total().to_string()),
                 kv("rss_mb", format!("{rss:.1}")),
                 kv("cpu_time_s", format!("{cpu:.2}")),
