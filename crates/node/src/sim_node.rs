@@ -23,7 +23,7 @@
 //! Service `~/reset` (std_srvs/srv/Trigger, Fast DDS request layout as ros2-client
 //! serves it): back to `q0`, time 0.
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -31,7 +31,7 @@ use nalgebra::Vector3;
 use ros2_client::{NodeOptions, Publisher, Server, ServiceMapping, ServiceTypeName, Subscription};
 use rustdds::mio1::{Events, Interest, Poll, Token};
 
-use crate::dds::{self, Mailbox};
+use crate::dds;
 use crate::msgs::{self, FixedVec, MAX_JOINTS};
 use crate::param_table;
 use crate::params::{self, Check, RosArgs};
@@ -46,6 +46,7 @@ param_table! {
     mode: String = "mode", Str, "realtime", Check::OneOf(&["realtime", "lockstep", "fast"]), false, "realtime | lockstep (one control period per received command) | fast";
     rate_hz: f64 = "rate_hz", Double, "1000.0", Check::Range(1.0, 20000.0), false, "Publish rate in realtime/fast mode (Hz); sim time advances 1/rate_hz per sample";
     control_period: f64 = "control_period", Double, "0.001", Check::Above(0.0, 1.0), false, "Sim time advanced per command in lockstep mode (s)";
+    lockstep_pace_hz: f64 = "lockstep_pace_hz", Double, "0.0", Check::Range(0.0, 100000.0), false, "Lockstep: at most this many steps per wall-clock second (absolute deadlines; 0 = as fast as the controller answers). For round-trip benchmarks at a given rate";
     lockstep_timeout: f64 = "lockstep_timeout", Double, "0.05", Check::Above(0.0, 10.0), false, "Lockstep: republish the state if no command arrives within this (s, wall clock)";
     wait_for_command: bool = "wait_for_command", Bool, "true", Check::Any, false, "Hold time at 0 (publishing) until the first command arrives";
     command_timeout: f64 = "command_timeout", Double, "0.0", Check::Range(0.0, 10.0), false, "Drive-side command watchdog (realtime mode): no new command for this long (s, wall clock) → gravity-compensated joint hold at the q of the timeout (simulated model, PD gains derived like the controller's hold reaction) until the next command; 0 = off (the last command stays applied)";
@@ -194,6 +195,70 @@ pub fn sim_main(args: Vec<String>) -> ExitCode {
 
 type Cmd = FixedVec<MAX_JOINTS>;
 
+/// Command intake of the main (stepping) thread: commands are taken straight from the
+/// reader at the step (realtime, fast) or waited for with a mio poll on the reader
+/// (lock-step) — no receive thread, so one thread wake-up fewer per command and one
+/// hop fewer in the lock-step round trip. Wrong length or non-finite commands are
+/// counted and dropped (the previous torque stays applied).
+struct CmdIn {
+    sub: Subscription<msgs::Float64MultiArray>,
+    n: usize,
+    seq: u64,
+    last: Cmd,
+    rejected: u64,
+    /// The controller's write call → RustDDS's receive here, and receive → taken
+    /// (CLOCK_REALTIME stamps of this machine), for the round-trip breakdown.
+    transit: rt::Hist,
+    handoff: rt::Hist,
+}
+
+impl CmdIn {
+    /// Takes every waiting command; the newest valid one becomes current.
+    fn drain(&mut self) {
+        for _ in 0..64 {
+            let m = match self.sub.take() {
+                Ok(Some((m, info))) => {
+                    if let (Some(src), Some(rx)) = (info.source_timestamp(), info.received_timestamp()) {
+                        let (src, rx) = (src.to_nanos(), rx.to_nanos());
+                        self.transit.record(rx - src);
+                        self.handoff.record(rt::realtime_ns() - rx);
+                    }
+                    m
+                }
+                Ok(None) => break,
+                Err(_) => continue, // undecodable sample: RustDDS moves past it
+            };
+            if m.data.len() != self.n || !m.data.iter().all(|x| x.is_finite()) {
+                self.rejected += 1;
+                if self.rejected.is_power_of_two() {
+                    tracing::warn!(count = self.rejected, "command rejected: {} values (expected {}), all finite: {}", m.data.len(), self.n, m.data.iter().all(|x| x.is_finite()));
+                }
+                continue;
+            }
+            self.last = Cmd::from_slice(&m.data);
+            self.seq += 1;
+        }
+    }
+    /// `(sequence, newest command)`; sequence 0 = none yet.
+    fn get(&mut self) -> (u64, Cmd) {
+        self.drain();
+        (self.seq, self.last)
+    }
+    /// Waits until a command newer than `seen` is in or `timeout` passes.
+    fn wait_newer(&mut self, poll: &mut Poll, events: &mut Events, seen: u64, timeout: Duration) -> (u64, Cmd) {
+        let start = rt::now_ns();
+        let timeout_ns = timeout.as_nanos() as i64;
+        loop {
+            self.drain();
+            let waited = rt::now_ns() - start;
+            if self.seq != seen || waited >= timeout_ns {
+                return (self.seq, self.last);
+            }
+            let _ = poll.poll(events, Some(Duration::from_nanos((timeout_ns - waited) as u64)));
+        }
+    }
+}
+
 struct Pubs {
     js: Publisher<msgs::JointState>,
     wr: Publisher<msgs::WrenchStamped>,
@@ -206,7 +271,7 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     let t = |n: &str| ra.resolve_topic(&name, n);
     let cmd_topic = t("effort_controller/commands");
     let tp = dds::topic(&node, &cmd_topic, "std_msgs", "Float64MultiArray", &qos::RELIABLE10)?;
-    let mut cmd_sub: Subscription<msgs::Float64MultiArray> =
+    let cmd_sub: Subscription<msgs::Float64MultiArray> =
         node.create_subscription(&tp, Some(qos::RELIABLE10)).map_err(|e| format!("subscribe {cmd_topic}: {e:?}"))?;
     let pubs = {
         let tj = dds::topic(&node, &t("joint_states"), "sensor_msgs", "JointState", &qos::RELIABLE10)?;
@@ -233,21 +298,23 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     let spinner = dds::spawn_spinner(&mut node, stop.clone())?;
     let n = model.nv();
     let names: Vec<String> = model.joint_names().to_vec();
-    let cmd_box = Arc::new(Mailbox::new(Cmd::default()));
+    let mut cmds = CmdIn { sub: cmd_sub, n, seq: 0, last: Cmd::default(), rejected: 0, transit: rt::Hist::new(), handoff: rt::Hist::new() };
+    let mut poll = Poll::new().map_err(|e| format!("mio poll: {e}"))?;
+    let mut events = Events::with_capacity(8);
+    if p.mode == "lockstep" {
+        poll.registry().register(&mut cmds.sub, Token(0), Interest::READABLE).map_err(|e| format!("mio register: {e}"))?;
+    }
     let reset_req = Arc::new(AtomicBool::new(false));
-    let rejected = Arc::new(AtomicU64::new(0));
     tracing::info!(node = %crate::controller::fqn(&ra, NODE_NAME), mode = %p.mode, joints = ?names, "simulator started");
 
-    // receiver: commands and the reset service
+    // receiver: the reset service (commands are taken by the stepping thread)
     let rx = {
-        let (stop, cb, rr, rej) = (stop.clone(), cmd_box.clone(), reset_req.clone(), rejected.clone());
+        let (stop, rr) = (stop.clone(), reset_req.clone());
         std::thread::Builder::new()
             .name("ros-receive".into())
             .spawn(move || {
                 let Ok(mut poll) = Poll::new() else { return };
-                if poll.registry().register(&mut cmd_sub, Token(0), Interest::READABLE).is_err()
-                    || poll.registry().register(&mut server, Token(1), Interest::READABLE).is_err()
-                {
+                if poll.registry().register(&mut server, Token(1), Interest::READABLE).is_err() {
                     tracing::error!("mio register failed");
                     return;
                 }
@@ -256,17 +323,6 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
                     let _ = poll.poll(&mut ev, Some(Duration::from_millis(100)));
                     loop {
                         let mut any = false;
-                        while let Ok(Some((m, _))) = cmd_sub.take() {
-                            any = true;
-                            if m.data.len() != n || !m.data.iter().all(|x| x.is_finite()) {
-                                let k = rej.fetch_add(1, Ordering::Relaxed) + 1;
-                                if k.is_power_of_two() {
-                                    tracing::warn!(count = k, "command rejected: {} values (expected {n}), all finite: {}", m.data.len(), m.data.iter().all(|x| x.is_finite()));
-                                }
-                                continue;
-                            }
-                            cb.put(Cmd::from_slice(&m.data));
-                        }
                         while let Ok(Some((id, _req))) = server.receive_request() {
                             any = true;
                             rr.store(true, Ordering::SeqCst);
@@ -327,6 +383,7 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     let step_period = if p.mode == "lockstep" { p.control_period } else { 1.0 / p.rate_hz };
     let period_ns = (1e9 / p.rate_hz) as i64;
     let mut ticker = Ticker::new(period_ns, rt::now_ns());
+    let mut pace = (p.mode == "lockstep" && p.lockstep_pace_hz > 0.0).then(|| Ticker::new((1e9 / p.lockstep_pace_hz) as i64, rt::now_ns()));
     rt::set_timer_slack_1ns();
     let mut started = !p.wait_for_command;
     publish(&mut simu, &mut meas, &tau, &mut js);
@@ -364,22 +421,25 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
         }
         let (seq, cmd) = match p.mode.as_str() {
             "lockstep" => {
-                let (seq, c) = cmd_box.wait_newer(last_seq, Duration::from_secs_f64(p.lockstep_timeout));
+                let (seq, c) = cmds.wait_newer(&mut poll, &mut events, last_seq, Duration::from_secs_f64(p.lockstep_timeout));
                 if seq == last_seq {
                     publish(&mut simu, &mut meas, &tau, &mut js); // lost sample or no controller yet
                     t_pub = rt::now_ns();
                     continue;
                 }
                 rtt.record(rt::now_ns() - t_pub);
+                if let Some(t) = pace.as_mut() {
+                    t.wait();
+                }
                 (seq, c)
             }
             "fast" => {
                 std::thread::yield_now();
-                cmd_box.get()
+                cmds.get()
             }
             _ => {
                 ticker.wait();
-                cmd_box.get()
+                cmds.get()
             }
         };
         if seq != last_seq {
@@ -424,10 +484,11 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     let _ = spinner.join();
     if let Ok(path) = std::env::var("HYBRID_SMC_SIM_BENCH_REPORT") {
         let r = rtt.total();
+        let (ct, ch) = (cmds.transit.total(), cmds.handoff.total());
         let (rss, cpu) = rt::rss_and_cpu();
         let _ = std::fs::write(path, format!(
-            "{{\"lockstep_round_trip_us\": {{\"count\": {}, \"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {rss:.1}, \"cpu_s\": {cpu:.3}, \"sim_time_s\": {}}}\n",
-            r.count, r.p50_us, r.p99_us, r.max_us, simu.time()));
+            "{{\"lockstep_round_trip_us\": {{\"count\": {}, \"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {rss:.1}, \"cpu_s\": {cpu:.3}, \"sim_time_s\": {}, \"cmd_write_to_receive_us\": {{\"p50\": {}, \"p99\": {}}}, \"cmd_receive_to_take_us\": {{\"p50\": {}, \"p99\": {}}}}}\n",
+            r.count, r.p50_us, r.p99_us, r.max_us, simu.time(), ct.p50_us, ct.p99_us, ch.p50_us, ch.p99_us));
     }
     Ok(())
 }
