@@ -147,6 +147,11 @@ pub struct Stats {
     /// (expected arrival + lead), ns.
     pub phase_locked: AtomicBool,
     pub phase_error_ns: std::sync::atomic::AtomicI64,
+    /// Joint states: the publisher's write call → RustDDS's receive here (source and
+    /// receive stamps, both CLOCK_REALTIME of this machine), and receive → taken by the
+    /// control thread. Where the arrival → torque latency and the round trip go.
+    pub js_transit: Hist,
+    pub js_handoff: Hist,
 }
 
 fn usage() -> String {
@@ -475,6 +480,8 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         stamps: safety::SharedCounters::default(),
         phase_locked: AtomicBool::new(false),
         phase_error_ns: std::sync::atomic::AtomicI64::new(0),
+        js_transit: Hist::new(),
+        js_handoff: Hist::new(),
     });
     let intake = Intake::new(js_sub, wr_sub, cfg.joint_names.clone(), &p, stats.clone());
     let sp_box: Arc<Mailbox<hybrid::Setpoint>> = Arc::new(Mailbox::new(hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp)));
@@ -538,11 +545,13 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         let (rss, cpu) = rt::rss_and_cpu();
         let c = stats.compute.total();
         let a = stats.age.total();
+        let (jt, jh) = (stats.js_transit.total(), stats.js_handoff.total());
         let s = format!(
-            "{{\"steps\": {}, \"overruns\": {}, \"lateness_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"compute_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"age_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {:.1}, \"cpu_s\": {:.3}, \"rejected\": {}, \"phase_locked\": {}, \"phase_error_us\": {:.1}}}\n",
+            "{{\"steps\": {}, \"overruns\": {}, \"lateness_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"compute_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"age_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {:.1}, \"cpu_s\": {:.3}, \"rejected\": {}, \"phase_locked\": {}, \"phase_error_us\": {:.1}, \"js_write_to_receive_us\": {{\"p50\": {}, \"p99\": {}}}, \"js_receive_to_take_us\": {{\"p50\": {}, \"p99\": {}}}}}\n",
             stats.steps.load(Ordering::Relaxed), stats.overruns.load(Ordering::Relaxed),
             tot.p50_us, tot.p99_us, tot.max_us, c.p50_us, c.p99_us, c.max_us, a.p50_us, a.p99_us, a.max_us, rss, cpu, stats.counters.total(),
-            stats.phase_locked.load(Ordering::Relaxed), stats.phase_error_ns.load(Ordering::Relaxed) as f64 * 1e-3
+            stats.phase_locked.load(Ordering::Relaxed), stats.phase_error_ns.load(Ordering::Relaxed) as f64 * 1e-3,
+            jt.p50_us, jt.p99_us, jh.p50_us, jh.p99_us
         );
         let _ = std::fs::write(path, s);
     }
@@ -715,6 +724,15 @@ impl Intake {
         rt::monotonic_from_realtime(info.received_timestamp().map(|t| t.to_nanos()), rt::realtime_ns(), now)
     }
 
+    /// Records source → receive and receive → now of a joint sample.
+    fn record_hops(&self, info: &ros2_client::MessageInfo) {
+        if let (Some(src), Some(rx)) = (info.source_timestamp(), info.received_timestamp()) {
+            let (src, rx) = (src.to_nanos(), rx.to_nanos());
+            self.stats.js_transit.record(rx - src);
+            self.stats.js_handoff.record(rt::realtime_ns() - rx);
+        }
+    }
+
     /// Takes every sample waiting in both readers (non-blocking). Returns whether a new
     /// joint sample was accepted. A sample that fails to deserialise is skipped (RustDDS
     /// advances past it); at most 64 per reader per call.
@@ -729,6 +747,7 @@ impl Intake {
                 Err(_) => continue,
             };
             let arrival = Self::arrival(&info);
+            self.record_hops(&info);
             match validate::joint_state(&m, &self.names, f64::NEG_INFINITY) {
                 Ok(mut s) => match self.g_js.check(s.stamp, Self::reference(&self.g_js, self.joint.1.arrival_ns, arrival, self.max_age_ns)) {
                     Ok(ok) => {
@@ -781,33 +800,36 @@ impl Intake {
         new_js
     }
 
-    /// Registers both readers with `poll` (lock-step mode).
-    fn register(&mut self, poll: &Poll) -> std::io::Result<()> {
-        poll.registry().register(&mut self.js, Token(0), Interest::READABLE)?;
-        poll.registry().register(&mut self.wr, Token(1), Interest::READABLE)
+    /// Registers the joint-state reader with `js_poll` and the wrench reader with
+    /// `wr_poll` (lock-step mode).
+    fn register(&mut self, js_poll: &Poll, wr_poll: &Poll) -> std::io::Result<()> {
+        js_poll.registry().register(&mut self.js, Token(0), Interest::READABLE)?;
+        wr_poll.registry().register(&mut self.wr, Token(1), Interest::READABLE)
     }
 
     /// Lock-step: waits until a joint sample newer than `seen` and the wrench of the same
     /// sample (published just before the joint state; at most 20 ms more) are in, or
-    /// `timeout` passes without a new joint sample.
-    fn wait_newer(&mut self, poll: &mut Poll, events: &mut Events, seen: u64, timeout: Duration) {
+    /// `timeout` passes without a new joint sample. Sleeps on the joint-state reader
+    /// only (the wrench normally came in just before it: one wake-up per step, not
+    /// two), then on the wrench reader if that one is behind.
+    fn wait_newer(&mut self, polls: &mut (Poll, Poll), events: &mut Events, seen: u64, timeout: Duration) {
         let start = rt::now_ns();
         let timeout_ns = timeout.as_nanos() as i64;
         let mut got_js: Option<i64> = None;
         loop {
             self.drain();
             let now = rt::now_ns();
-            let left = if self.joint.0 != seen {
+            let (poll, left) = if self.joint.0 != seen {
                 let t = *got_js.get_or_insert(now);
                 if self.wrench.1.stamp >= self.joint.1.stamp || now - t >= 20_000_000 {
                     return;
                 }
-                20_000_000 - (now - t)
+                (&mut polls.1, 20_000_000 - (now - t))
             } else {
                 if now - start >= timeout_ns {
                     return;
                 }
-                timeout_ns - (now - start)
+                (&mut polls.0, timeout_ns - (now - start))
             };
             let _ = poll.poll(events, Some(Duration::from_nanos(left as u64)));
         }
@@ -1038,10 +1060,10 @@ fn control_loop(
     let mut ticker = Ticker::new(period_ns, rt::now_ns());
     let lead_ns = ((p.phase_lead * 1e9) as i64).min(period_ns / 4);
     let mut phase = (p.phase_lock && !lockstep).then(|| rt::PhaseLock::new(period_ns, lead_ns, period_ns / 100));
-    let mut poll = Poll::new().map_err(|e| format!("mio poll: {e}"))?;
+    let mut polls = (Poll::new().map_err(|e| format!("mio poll: {e}"))?, Poll::new().map_err(|e| format!("mio poll: {e}"))?);
     let mut events = Events::with_capacity(8);
     if lockstep {
-        intake.register(&poll).map_err(|e| format!("cannot register the joint_states / wrench readers with mio: {e}"))?;
+        intake.register(&polls.0, &polls.1).map_err(|e| format!("cannot register the joint_states / wrench readers with mio: {e}"))?;
     }
     let mut out = Float64MultiArrayOut::default();
     let mut last_seq = 0u64;
@@ -1054,7 +1076,7 @@ fn control_loop(
     let mut last_state = safety::State::Inactive;
     while !stop.load(Ordering::Relaxed) {
         let (wake_ns, late_ns) = if lockstep {
-            intake.wait_newer(&mut poll, &mut events, last_seq, wait_timeout);
+            intake.wait_newer(&mut polls, &mut events, last_seq, wait_timeout);
             last_seq = intake.joint.0;
             (rt::now_ns(), 0)
         } else {
