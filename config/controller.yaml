@@ -64,6 +64,9 @@ hybrid_smc_controller:
       max_future_s: 0.5
       max_past_s: 1.0
       resync_after: 20              # backwards stamps of a stale stream before a new time base is accepted
+    phase_lock:
+      enabled: true                 # timer mode: tick phase follows the /joint_states arrivals
+      lead: 0.0001                  # tick 100 us after the expected arrival (s)
     state_rate_hz: 100.0
     diagnostics_rate_hz: 1.0
     rt:

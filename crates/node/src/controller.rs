@@ -1,12 +1,13 @@
 //! `hybrid-smc controller`: the ROS 2 node `hybrid_smc_controller`.
 //!
-//! Threads: a receiver (mio poll on every subscription: validates, maps joints by name,
-//! writes single-slot mailboxes), the control thread (fixed rate against absolute
-//! deadlines, or one step per measurement with `trigger:=measurement`), a reporter
-//! (`/hybrid_smc/state` at `state_rate_hz`, `/diagnostics` at `diagnostics_rate_hz`)
-//! and the ros2-client spinner. The control thread never takes a lock across I/O and
-//! allocates nothing of its own; the only allocation in its loop is inside RustDDS's
-//! write of the torque sample.
+//! Threads: the control thread (fixed rate against absolute deadlines, phase-locked to
+//! the joint-state stream, or one step per measurement with `trigger:=measurement`; it
+//! takes joint states and wrench straight from the readers, see [`Intake`]), a receiver
+//! for setpoints and re-arm (mio poll: validates, writes single-slot mailboxes), a
+//! reporter (`/hybrid_smc/state` at `state_rate_hz`, `/diagnostics` at
+//! `diagnostics_rate_hz`) and the ros2-client spinner. The control thread never takes a
+//! lock across I/O and the control step allocates nothing; RustDDS allocates inside the
+//! take of the samples and the write of the torque.
 //!
 //! ## Wrench frame
 //! `/wrench` carries the force the environment applies to the tool, expressed in the
