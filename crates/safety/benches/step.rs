@@ -1,6 +1,7 @@
 //! Cost of one supervisor period: nominal (law torque passes through the clamps) and
 //! Hold (gravity of the nominal model + PD). Compare as ratios within one run.
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
 use safety::*;
 
 fn model() -> arm::Model {
