@@ -19,7 +19,9 @@ NETNS_RUN="${NETNS_RUN:-$ROOT/../shared/tools/netns-run}"
 BIN="${HYBRID_SMC_BIN:-${CARGO_TARGET_DIR:-$ROOT/target}/release/hybrid-smc}"
 JIT=/tmp/loop-jitter
 cc -O2 "${LOOP_JITTER_SRC:-$ROOT/../shared/tools/anchors/loop-jitter.c}" -o $JIT
-export BIN JIT SECS OUT RUST_LOG=warn
+# CTL_FLAGS: extra controller flags for the loop parts, e.g. "--rt-priority 80 --lock-memory"
+CTL_FLAGS=${CTL_FLAGS:-}
+export BIN JIT SECS OUT CTL_FLAGS RUST_LOG=warn
 load() { echo "$1: $(uptime)" >> "$OUT/load.txt"; }
 # per-thread on-CPU time (ns, /proc/<pid>/task/*/schedstat: exact, unlike the tick-sampled
 # utime/stime) and voluntary context switches
@@ -35,7 +37,7 @@ run_rate() {  # RATE: controller + realtime sim at RATE for SECS, loop-jitter be
     cd "'"$ROOT"'"
     "$BIN" sim --ros-args --params-file config/sim.yaml -p rate_hz:='"$rate"' & sim=$!
     sleep 0.5
-    HYBRID_SMC_BENCH_REPORT=$OUT/controller-'"$rate"'.json "$BIN" controller --ros-args --params-file config/controller.yaml \
+    HYBRID_SMC_BENCH_REPORT=$OUT/controller-'"$rate"'.json "$BIN" controller $CTL_FLAGS --ros-args --params-file config/controller.yaml \
         -p rate_hz:='"$rate"' -p watchdog.max_age:=0.5 & ctl=$!
     sleep 2
     c0=$(awk "{print \$14+\$15}" /proc/$ctl/stat); bash $OUT/threads.sh $ctl | sort > $OUT/.t0
