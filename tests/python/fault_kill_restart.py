@@ -254,17 +254,25 @@ class Rig:
             self.check(not self.tm.bad, f"every torque finite and within limits ({self.tm.count} checked, "
                                         f"{len(self.tm.bad)} bad {self.tm.bad[:2]})")
         finally:
-            rc_c = self.stop(self.ctl)
-            rc_s = self.stop(self.sim)
-            self.check(rc_c == 0, f"controller exits 0 on SIGINT ({rc_c})")
-            self.check(rc_s == 0, f"simulator exits 0 on SIGINT ({rc_s})")
-            self.tm.close()
-            self.dm.close()
-            self.col.stop.set()
+            self.shutdown()
+        return self.verdict("fault_kill_restart")
+
+    def shutdown(self):
+        """SIGINT both nodes (each must exit 0), close the monitors."""
+        rc_c = self.stop(self.ctl)
+        rc_s = self.stop(self.sim)
+        self.check(rc_c == 0, f"controller exits 0 on SIGINT ({rc_c})")
+        self.check(rc_s == 0, f"simulator exits 0 on SIGINT ({rc_s})")
+        self.tm.close()
+        self.dm.close()
+        self.col.stop.set()
+
+    def verdict(self, name):
+        """Exit code: 0 when every check passed, else 1 with the count and the logs."""
         if self.failures:
-            print(f"fault_kill_restart: {len(self.failures)} failed; logs: {self.logs}")
+            print(f"{name}: {len(self.failures)} failed; logs: {self.logs}")
             return 1
-        print("fault_kill_restart: all checks passed")
+        print(f"{name}: all checks passed")
         return 0
 
 

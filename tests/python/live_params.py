@@ -130,18 +130,8 @@ def main():
         rig.check(rig.sim.poll() is None and rig.ctl.poll() is None, "both nodes still running")
         rig.check(not rig.tm.bad, f"every torque finite and within limits ({rig.tm.count} checked, {len(rig.tm.bad)} bad)")
     finally:
-        rc_c = rig.stop(rig.ctl)
-        rc_s = rig.stop(rig.sim)
-        rig.check(rc_c == 0, f"controller exits 0 on SIGINT ({rc_c})")
-        rig.check(rc_s == 0, f"simulator exits 0 on SIGINT ({rc_s})")
-        rig.tm.close()
-        rig.dm.close()
-        rig.col.stop.set()
-    if rig.failures:
-        print(f"live_params: {len(rig.failures)} failed; logs: {rig.logs}")
-        return 1
-    print("live_params: all checks passed")
-    return 0
+        rig.shutdown()
+    return rig.verdict("live_params")
 
 
 if __name__ == "__main__":
