@@ -64,13 +64,18 @@ impl LiveBox {
 
 /// The control thread's share of the parameters.
 pub fn live_control(p: &ControllerParams, cfg: &hybrid::ControllerConfig) -> LiveControl {
+    LiveControl { gains: hybrid::LiveGains::from_config(&with_live_gains(p, cfg)), sp_rate: setpoint_limits(p) }
+}
+
+/// `cfg` with the live gains (c, wm, α, β, k2) taken from the parameters `p`.
+fn with_live_gains(p: &ControllerParams, cfg: &hybrid::ControllerConfig) -> hybrid::ControllerConfig {
     let mut c = cfg.clone();
     c.c = p.c.clone();
     c.wm = p.wm.clone();
     c.alpha = p.alpha.clone();
     c.beta = p.beta.clone();
     c.k2 = p.k2;
-    LiveControl { gains: hybrid::LiveGains::from_config(&c), sp_rate: setpoint_limits(p) }
+    c
 }
 
 /// The rules a complete candidate parameter set must meet at run time (the start-up
@@ -97,12 +102,7 @@ pub fn live_check(p: &ControllerParams, cfg: &hybrid::ControllerConfig) -> Resul
             p.sp_ramp, p.ramp_min, p.ramp_max
         ));
     }
-    let mut cand = cfg.clone();
-    cand.c = p.c.clone();
-    cand.wm = p.wm.clone();
-    cand.alpha = p.alpha.clone();
-    cand.beta = p.beta.clone();
-    cand.k2 = p.k2;
+    let cand = with_live_gains(p, cfg);
     cand.validate().map_err(|e| format!("gains: {e}"))?;
     let alg1 = matches!(cfg.law, hybrid::Law::SecondOrder | hybrid::Law::SecondOrderObserver);
     if !alg1 && (cand.wm != cfg.wm || cand.alpha != cfg.alpha || cand.beta != cfg.beta) {
