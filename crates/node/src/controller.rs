@@ -526,6 +526,7 @@ fn rpy(r: &[f64]) -> Matrix3<f64> {
 }
 
 pub fn controller_main(args: Vec<String>) -> ExitCode {
+    rt::set_default_thread_stack();
     crate::init_logging();
     let (ra, p, cfg, model, plane, vals) = match configure_values(&args) {
         Ok(x) => x,

@@ -78,6 +78,20 @@ pub fn set_fifo_priority(prio: i32) -> Result<(), String> {
     }
 }
 
+/// Default stack of the threads these nodes start (ours and RustDDS's): 512 KiB instead
+/// of std's 2 MiB. It matters with `--lock-memory`, where mlockall makes every stack
+/// resident: controller RSS 38 MB → 27 MB (8 threads). The threads recurse little (no
+/// recursive data in the messages); the e2e tests run every path with it.
+pub const THREAD_STACK: usize = 512 * 1024;
+
+/// Sets RUST_MIN_STACK to [`THREAD_STACK`] unless the user set it. Must run before the
+/// first thread is spawned: std reads the variable once.
+pub fn set_default_thread_stack() {
+    if std::env::var_os("RUST_MIN_STACK").is_none() {
+        std::env::set_var("RUST_MIN_STACK", THREAD_STACK.to_string());
+    }
+}
+
 /// Opt-in mlockall(MCL_CURRENT | MCL_FUTURE).
 pub fn lock_memory() -> Result<(), String> {
     // SAFETY: plain syscall.

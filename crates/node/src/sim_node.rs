@@ -165,6 +165,7 @@ pub fn build_sim(p: &SimParams) -> Result<(arm::Model, sim::Simulator, Vec<f64>)
 }
 
 pub fn sim_main(args: Vec<String>) -> ExitCode {
+    rt::set_default_thread_stack();
     crate::init_logging();
     let (ra, p) = match configure(&args) {
         Ok(x) => x,
