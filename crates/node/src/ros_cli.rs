@@ -108,19 +108,13 @@ pub fn call_main(args: Vec<String>) -> ExitCode {
                 return ExitCode::from(2);
             }
             "--ns" => {
-                ns = args[i + 1].clone();
-                if !ns.starts_with('/') {
-                    ns.insert(0, '/');
-                }
+                ns = absolute_name(&args[i + 1]);
                 i += 1;
             }
             "--timeout" => {
-                match args[i + 1].parse::<f64>() {
-                    Ok(t) if t.is_finite() && t > 0.0 && t <= 3600.0 => timeout = t,
-                    _ => {
-                        eprintln!("hybrid-smc call: --timeout '{}' is not a number of seconds in (0, 3600]", args[i + 1]);
-                        return ExitCode::from(2);
-                    }
+                match timeout_arg("call", &args[i + 1]) {
+                    Ok(t) => timeout = t,
+                    Err(code) => return code,
                 }
                 i += 1;
             }
@@ -227,19 +221,13 @@ pub fn param_main(args: Vec<String>) -> ExitCode {
                 return ExitCode::from(2);
             }
             "--node" => {
-                node_fqn = args[i + 1].clone();
-                if !node_fqn.starts_with('/') {
-                    node_fqn.insert(0, '/');
-                }
+                node_fqn = absolute_name(&args[i + 1]);
                 i += 1;
             }
             "--timeout" => {
-                match args[i + 1].parse::<f64>() {
-                    Ok(t) if t.is_finite() && t > 0.0 && t <= 3600.0 => timeout = t,
-                    _ => {
-                        eprintln!("hybrid-smc param: --timeout '{}' is not a number of seconds in (0, 3600]", args[i + 1]);
-                        return ExitCode::from(2);
-                    }
+                match timeout_arg("param", &args[i + 1]) {
+                    Ok(t) => timeout = t,
+                    Err(code) => return code,
                 }
                 i += 1;
             }
@@ -359,6 +347,26 @@ pub fn param_main(args: Vec<String>) -> ExitCode {
         Err(e) => {
             eprintln!("hybrid-smc param: {e}");
             ExitCode::from(3)
+        }
+    }
+}
+
+/// A ROS name made absolute (a leading `/` added when missing).
+fn absolute_name(name: &str) -> String {
+    if name.starts_with('/') {
+        name.to_string()
+    } else {
+        format!("/{name}")
+    }
+}
+
+/// The `--timeout` value of subcommand `cmd`: seconds in (0, 3600], else a message and exit 2.
+fn timeout_arg(cmd: &str, v: &str) -> Result<f64, ExitCode> {
+    match v.parse::<f64>() {
+        Ok(t) if t.is_finite() && t > 0.0 && t <= 3600.0 => Ok(t),
+        _ => {
+            eprintln!("hybrid-smc {cmd}: --timeout '{v}' is not a number of seconds in (0, 3600]");
+            Err(ExitCode::from(2))
         }
     }
 }
