@@ -2,6 +2,8 @@
 # `hybrid-smc demo --lockstep` (two processes over DDS) must converge, and its part-1
 # force settle time must match `hybrid-smc simulate` on the same scenario within the
 # sampling tolerance (a few control periods + the state-topic sampling of 10 ms).
+# The real-time demo (sim in real time, controller on its 1 kHz timer) must converge too,
+# with its part-1 force settle time within 1.5x of simulate's (issue 4).
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 ROOT=$(pwd)
@@ -12,12 +14,20 @@ BIN="${HYBRID_SMC_BIN:-${CARGO_TARGET_DIR:-$ROOT/target}/release/hybrid-smc}"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 timeout 120 "$NETNS_RUN" "$BIN" demo --lockstep --quiet --force-tol 0.5 --json "$out/demo.json" || { echo "ros_demo: demo did not converge"; exit 1; }
+timeout 120 "$NETNS_RUN" "$BIN" demo --quiet --force-tol 0.5 --json "$out/demo-rt.json" || { echo "ros_demo: real-time demo did not converge"; exit 1; }
 "$BIN" simulate --scenario config/scenarios/paper.yaml --out "$out/sim" --quiet >/dev/null 2>&1 || { echo "ros_demo: simulate failed"; exit 1; }
-python3 - "$out/demo.json" "$out/sim/summary.json" <<'PY'
+python3 - "$out/demo.json" "$out/sim/summary.json" "$out/demo-rt.json" <<'PY'
 import json, sys
-d = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
-a, b = d["force_settle_1_s"], s["force_settle_time_s"]
-print(f"ros_demo: force settle (tol 1 N / band): demo lockstep {a:.3f} s, simulate {b:.3f} s; demo position settle {d['position_settle_1_s']:.3f} s")
-# same band (0.5 N = max(5% of 10 N, 0.5 N)); allow 20 ms (state sampled every 10 ms)
-sys.exit(0 if a is not None and abs(a - b) <= 0.02 else 1)
+d = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2])); r = json.load(open(sys.argv[3]))
+a, b, c = d["force_settle_1_s"], s["force_settle_time_s"], r["force_settle_1_s"]
+print(f"ros_demo: force settle (band 0.5 N): demo lockstep {a:.3f} s, simulate {b:.3f} s, demo real time {c:.3f} s "
+      f"(ratio {c / b:.2f}, {r['overruns']} overruns); demo position settle lockstep {d['position_settle_1_s']:.3f} s, "
+      f"real time {r['position_settle_1_s']:.3f} s")
+# same band (0.5 N = max(5% of 10 N, 0.5 N)); lock-step: allow 20 ms (state sampled every
+# 10 ms); real time: within 1.5x either way
+ok_lockstep = a is not None and abs(a - b) <= 0.02
+ok_rt = c is not None and b / 1.5 <= c <= 1.5 * b
+if not ok_lockstep: print("ros_demo: lock-step settle differs from simulate by more than 20 ms")
+if not ok_rt: print("ros_demo: real-time settle not within 1.5x of simulate")
+sys.exit(0 if ok_lockstep and ok_rt else 1)
 PY
