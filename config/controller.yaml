@@ -74,6 +74,7 @@ hybrid_smc_controller:
     state_rate_hz: 100.0
     diagnostics_rate_hz: 1.0
     rt:
-      priority: 0                   # SCHED_FIFO priority (0 = off)
+      priority: 50                  # SCHED_FIFO priority, tried at start (0 = off); refused: warning + normal scheduling
+      priority_required: false      # true: exit 2 if SCHED_FIFO is refused
       lock_memory: false
       cpu: -1

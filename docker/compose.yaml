@@ -45,6 +45,11 @@ services:
     <<: *node
     hostname: controller
     depends_on: [sim]
+    # SCHED_FIFO for the control thread (rt.priority, tried by default); without these
+    # the controller logs a warning and runs normally scheduled
+    cap_add: [SYS_NICE]
+    ulimits:
+      rtprio: 99
     command: >-
       controller --ros-args --params-file ${HSMC_CONTROLLER_PARAMS:-config/controller.yaml}
       ${HSMC_CONTROLLER_ARGS:-}

@@ -100,7 +100,8 @@ param_table! {
     stamp_resync: i64 = "stamps.resync_after", Int, "20", Check::Range(0.0, 1e6), false, "After this many consecutive non-decreasing backwards stamps of a stale stream, accept the new time base (publisher restarted); 0 = never";
     state_rate: f64 = "state_rate_hz", Double, "100.0", Check::Range(0.0, 1000.0), false, "Rate of /hybrid_smc/state (Hz; 0 = off)";
     diag_rate: f64 = "diagnostics_rate_hz", Double, "1.0", Check::Range(0.0, 100.0), false, "Rate of /diagnostics (Hz; 0 = off)";
-    rt_priority: i64 = "rt.priority", Int, "0", Check::Range(0.0, 99.0), false, "SCHED_FIFO priority of the control thread (0 = normal scheduling); fails loudly if refused";
+    rt_priority: i64 = "rt.priority", Int, "50", Check::Range(0.0, 99.0), false, "SCHED_FIFO priority of the control thread (0 = normal scheduling). Tried at start like ros2_control's controller manager: if refused, a warning, normal scheduling, reported in /diagnostics (rt.scheduling) unless rt.priority_required";
+    rt_priority_required: bool = "rt.priority_required", Bool, "false", Check::Any, false, "Exit (code 2) if SCHED_FIFO is refused instead of falling back to normal scheduling; --rt-priority N sets it";
     lock_memory: bool = "rt.lock_memory", Bool, "false", Check::Any, false, "mlockall at start; fails loudly if refused";
     cpu: i64 = "rt.cpu", Int, "-1", Check::Range(-1.0, 1023.0), false, "Pin the control thread to this CPU (-1 = no pinning)";
     cpu_affinity: String = "rt.cpu_affinity", Str, "", Check::Any, false, "Pin the control thread to these CPUs, e.g. \"0,2-3\" (empty = rt.cpu); --cpu-affinity LIST; fails loudly if refused";
@@ -267,6 +268,9 @@ pub struct Stats {
     /// control thread. Where the arrival → torque latency and the round trip go.
     pub js_transit: Hist,
     pub js_handoff: Hist,
+    /// What the control thread got for `rt.*` (set once at its start; /diagnostics
+    /// `rt.scheduling`), e.g. "SCHED_FIFO priority 50" or the refusal.
+    pub scheduling: std::sync::OnceLock<String>,
 }
 
 fn usage() -> String {
@@ -321,7 +325,9 @@ fn configure_values(args: &[String]) -> Result<(RosArgs, ControllerParams, hybri
     let vals = params::resolve(CONTROLLER_PARAMS, &ra, &fqn, "").map_err(|e| (e.to_string(), 2))?;
     let mut p = ControllerParams::from_values(&vals).map_err(|e| (e.to_string(), 2))?;
     if let Some(n) = rt_prio {
+        // asked for on the command line: a refusal is fatal
         p.rt_priority = n;
+        p.rt_priority_required = true;
     }
     if lock {
         p.lock_memory = true;
@@ -625,6 +631,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         phase_error_ns: std::sync::atomic::AtomicI64::new(0),
         js_transit: Hist::new(),
         js_handoff: Hist::new(),
+        scheduling: std::sync::OnceLock::new(),
     });
     let intake = Intake::new(js_sub, wr_sub, cfg.joint_names.clone(), &p, stats.clone());
     let sp_box: Arc<Mailbox<hybrid::Setpoint>> = Arc::new(Mailbox::new(hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp)));
@@ -1008,13 +1015,31 @@ impl Intake {
 }
 
 /// Applies the `rt.*` options to the calling (control) thread; Err = refused (fatal).
-fn apply_rt(p: &ControllerParams) -> Result<(), String> {
+/// SCHED_FIFO is tried by default (`rt.priority` 50, as ros2_control's controller
+/// manager does): beside CPU-bound work a normally scheduled loop is preempted
+/// mid-period (docs/BENCHMARKS.md, "Under a CPU-bound load"). Refused (no CAP_SYS_NICE,
+/// no rtprio rlimit, a container) it falls back to normal scheduling with a warning,
+/// unless `rt.priority_required` / `--rt-priority`. Returns what is in effect.
+fn apply_rt(p: &ControllerParams) -> Result<String, String> {
     if !rt::set_timer_slack_1ns() {
         tracing::warn!("prctl(PR_SET_TIMERSLACK, 1) refused");
     }
     let sched = if p.rt_priority > 0 {
-        rt::set_fifo_priority(p.rt_priority as i32).map_err(|e| format!("rt.priority / --rt-priority {}: SCHED_FIFO refused: {e}", p.rt_priority))?;
-        format!("SCHED_FIFO priority {}", p.rt_priority)
+        match rt::set_fifo_priority(p.rt_priority as i32) {
+            Ok(()) => format!("SCHED_FIFO priority {}", p.rt_priority),
+            Err(e) if p.rt_priority_required => {
+                return Err(format!("rt.priority / --rt-priority {}: SCHED_FIFO refused: {e}", p.rt_priority))
+            }
+            Err(e) => {
+                tracing::warn!(
+                    "rt.priority {}: SCHED_FIFO refused ({e}); running with normal scheduling. Allow it (CAP_SYS_NICE, \
+                     `ulimit -r`, docker `--cap-add SYS_NICE`) for a loop that keeps its period beside other work, \
+                     or set rt.priority:=0 to silence this",
+                    p.rt_priority
+                );
+                format!("normal scheduling (SCHED_FIFO {} refused: {e})", p.rt_priority)
+            }
+        }
     } else {
         "normal scheduling (SCHED_OTHER)".to_string()
     };
@@ -1033,7 +1058,7 @@ fn apply_rt(p: &ControllerParams) -> Result<(), String> {
     };
     let mem = if p.lock_memory { "memory locked (mlockall)" } else { "memory not locked" };
     tracing::info!("real-time options in effect for the control thread: {sched}; {aff}; {mem}");
-    Ok(())
+    Ok(sched)
 }
 
 /// Per-period work of the control thread that does not depend on DDS: feeds the
@@ -1297,7 +1322,7 @@ fn control_loop(
     stop: Arc<AtomicBool>, stats: Arc<Stats>, mut intake: Intake,
     sb: Arc<Mailbox<hybrid::Setpoint>>, snap_box: Arc<Mailbox<Snapshot>>, rearm: Arc<AtomicBool>,
 ) -> Result<(), String> {
-    apply_rt(&p)?;
+    let _ = stats.scheduling.set(apply_rt(&p)?);
     let n = lp.n;
     let period_ns = (1e9 / p.rate_hz).round() as i64;
     let lockstep = p.trigger == "measurement";
@@ -1480,6 +1505,7 @@ fn reporter(
                 kv("measurement_age_p99_us", format!("{:.1}", a.p99_us)),
                 kv("measurement_age_max_us", format!("{:.1}", a.max_us)),
                 kv("overruns", stats.overruns.load(Ordering::Relaxed).to_string()),
+                kv("rt.scheduling", stats.scheduling.get().cloned().unwrap_or_default()),
                 kv("phase_lock.locked", stats.phase_locked.load(Ordering::Relaxed).to_string()),
                 kv("phase_lock.error_us", format!("{:.1}", stats.phase_error_ns.load(Ordering::Relaxed) as f64 * 1e-3)),
                 kv("rejected_inputs", stats.counters.total().to_string()),
