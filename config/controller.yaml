@@ -75,6 +75,6 @@ hybrid_smc_controller:
     diagnostics_rate_hz: 1.0
     rt:
       priority: 50                  # SCHED_FIFO priority, tried at start (0 = off); refused: warning + normal scheduling
-      priority_required: false      # true: exit 2 if SCHED_FIFO is refused
+      priority_required: false      # true: exit 1 if SCHED_FIFO is refused
       lock_memory: false
       cpu: -1

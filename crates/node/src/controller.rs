@@ -101,7 +101,7 @@ param_table! {
     state_rate: f64 = "state_rate_hz", Double, "100.0", Check::Range(0.0, 1000.0), false, "Rate of /hybrid_smc/state (Hz; 0 = off)";
     diag_rate: f64 = "diagnostics_rate_hz", Double, "1.0", Check::Range(0.0, 100.0), false, "Rate of /diagnostics (Hz; 0 = off)";
     rt_priority: i64 = "rt.priority", Int, "50", Check::Range(0.0, 99.0), false, "SCHED_FIFO priority of the control thread (0 = normal scheduling). Tried at start like ros2_control's controller manager: if refused, a warning, normal scheduling, reported in /diagnostics (rt.scheduling) unless rt.priority_required";
-    rt_priority_required: bool = "rt.priority_required", Bool, "false", Check::Any, false, "Exit (code 2) if SCHED_FIFO is refused instead of falling back to normal scheduling; --rt-priority N sets it";
+    rt_priority_required: bool = "rt.priority_required", Bool, "false", Check::Any, false, "Exit with an error (code 1) if SCHED_FIFO is refused instead of falling back to normal scheduling; --rt-priority N sets it";
     lock_memory: bool = "rt.lock_memory", Bool, "false", Check::Any, false, "mlockall at start; fails loudly if refused";
     cpu: i64 = "rt.cpu", Int, "-1", Check::Range(-1.0, 1023.0), false, "Pin the control thread to this CPU (-1 = no pinning)";
     cpu_affinity: String = "rt.cpu_affinity", Str, "", Check::Any, false, "Pin the control thread to these CPUs, e.g. \"0,2-3\" (empty = rt.cpu); --cpu-affinity LIST; fails loudly if refused";
