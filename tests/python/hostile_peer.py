@@ -135,7 +135,11 @@ def main():
             failures.append(what)
 
     log = open(args.log, "w")
+    # watchdog.max_age 0.2 s instead of 0.05: the valid stream comes from a Python thread,
+    # which a loaded machine paused for > 50 ms (a stale fault at load 4.7); the watchdog
+    # itself is tested by the fault_* scripts
     ctl = subprocess.Popen([args.bin, "controller", "--ros-args", "-p", "wrench.frame_id:=ft_sensor",
+                            "-p", "watchdog.max_age:=0.2",
                             "-p", "diagnostics_rate_hz:=5.0", "-p", "state_rate_hz:=20.0",
                             "-p", f"limits.force_rate_max:={FORCE_RATE}", "-p", f"limits.speed_max:={SPEED}",
                             "-p", f"limits.ramp_time_max:={RAMP_MAX}"],
