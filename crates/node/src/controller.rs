@@ -578,8 +578,8 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     let live_box = Arc::new(crate::live::LiveBox::new(crate::live::live_control(&p, &cfg)));
     lp.attach_live(live_box.clone());
     let live: Arc<dyn params::LiveParams> = Arc::new(crate::live::ControllerLive::new(vals.clone(), p.clone(), cfg.clone(), rules_box.clone(), live_box.clone()));
-    let opts = params::node_options_live(CONTROLLER_PARAMS, &vals, Some(live));
-    let (ctx, mut node) = dds::open_node(&ra, NODE_NAME, opts).map_err(|e| (e, 1))?;
+    let rules = params::ParamRules::new(CONTROLLER_PARAMS, &vals, Some(live));
+    let (ctx, mut node) = dds::open_node(&ra, NODE_NAME, rules.node_options()).map_err(|e| (e, 1))?;
     let t = |n: &str| ra.resolve_topic(&name, n);
     let e = |x: String| (x, 1u8);
     macro_rules! sub {
@@ -609,9 +609,13 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     let state_pub: Publisher<ControllerState> = publ!(ControllerState, "hybrid_smc/state", "hybrid_smc_msgs", "ControllerState", qos::RELIABLE10);
     let diag_pub: Publisher<DiagnosticArray> = publ!(DiagnosticArray, "/diagnostics", "diagnostic_msgs", "DiagnosticArray", qos::RELIABLE10);
     let rearm_server = crate::trigger_service::TriggerServer::new(&ctx, &mut node, &t("~/rearm")).map_err(e)?;
+    let param_services = crate::param_service::ParamServices::new(&ctx, &mut node, &fqn(&ra, NODE_NAME), rules).map_err(e)?;
 
     let stop = dds::stop_flag();
     let spinner = dds::spawn_spinner(&mut node, stop.clone()).map_err(e)?;
+    // shared with the parameter services' thread (get/set through ros2-client's store)
+    let node = Arc::new(node);
+    let param_thread = param_services.spawn(node.clone(), stop.clone()).map_err(e)?;
 
     let stats = Arc::new(Stats {
         lateness: Hist::new(),
@@ -682,6 +686,7 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
     stop.store(true, Ordering::SeqCst);
     let _ = rx.join();
     let _ = srv.join();
+    let _ = param_thread.join();
     let _ = rep.join();
     let _ = spinner.join();
     let tot = stats.lateness.total();

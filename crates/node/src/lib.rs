@@ -10,6 +10,8 @@ pub mod qos;
 pub mod ros_cli;
 pub mod rt;
 pub mod sim_node;
+pub mod dual_service;
+pub mod param_service;
 pub mod trigger_service;
 pub mod validate;
 

@@ -6,7 +6,8 @@
 //! `gains.beta`, `gains.k2` (WM/α/β only with the Algorithm 1 laws). Every other
 //! parameter keeps refusing changes ("applied at start only").
 //!
-//! Path of a change: ros2-client's parameter service (spinner thread) → validator: the
+//! Path of a change: the parameter services (`crate::param_service`, thread `ros-params`)
+//! → ros2-client's parameter store → validator: the
 //! table's type and range (as at start) → [`live_check`] on the whole candidate
 //! configuration (cross-parameter rules, `hybrid::ControllerConfig::validate` of the
 //! candidate gains, the gain conditions when bounds are declared) → set action:
@@ -131,8 +132,15 @@ impl ControllerLive {
     }
 
     fn candidate(&self, cur: &Values, name: &str, v: &Value) -> Result<(Values, ControllerParams), String> {
+        self.candidate_of(cur, &[(name, v.clone())])
+    }
+
+    /// The current values with `changes`, checked as a whole.
+    fn candidate_of(&self, cur: &Values, changes: &[(&str, Value)]) -> Result<(Values, ControllerParams), String> {
         let mut vals = cur.clone();
-        vals.0.insert(name.to_string(), v.clone());
+        for (name, v) in changes {
+            vals.0.insert(name.to_string(), v.clone());
+        }
         let p = ControllerParams::from_values(&vals).map_err(|e| e.to_string())?;
         live_check(&p, &self.cfg)?;
         Ok((vals, p))
@@ -151,6 +159,11 @@ impl LiveParams for ControllerLive {
             return Ok(());
         }
         self.candidate(&st.0, name, v).map(|_| ())
+    }
+
+    fn check_together(&self, changes: &[(&str, Value)]) -> Result<(), String> {
+        let st = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        self.candidate_of(&st.0, changes).map(|_| ())
     }
 
     fn apply(&self, name: &str, v: &Value) -> Result<(), String> {
@@ -230,6 +243,14 @@ mod tests {
         assert!(live.apply("gains.alpha", &Value::DoubleArray(vec![0.5, 1.5, 1.5])).is_err());
         let mut seen = 0;
         assert!(lb.newer(&mut seen).is_none(), "nothing handed over after refusals");
+        // each alone is fine against the current values, together they cross
+        let both = [("limits.force_min", Value::Double(50.0)), ("limits.force_max", Value::Double(40.0))];
+        for (n, v) in &both {
+            live.check(n, v).unwrap();
+        }
+        let e = live.check_together(&both).unwrap_err();
+        assert!(e.contains("above limits.force_max 40"), "{e}");
+        live.check_together(&[("limits.force_min", Value::Double(5.0)), ("limits.force_max", Value::Double(40.0))]).unwrap();
         assert_eq!(live.current().alpha, vec![1.5, 1.5, 1.5]);
     }
 }

@@ -695,56 +695,144 @@ mod tests {
     }
 }
 
-/// Run-time changes of the parameters marked `dynamic` (see [`node_options_live`]).
+/// Run-time changes of the parameters marked `dynamic` (see [`ParamRules`]).
 pub trait LiveParams: Send + Sync {
     /// Is `v` (already type- and range-checked against the table) acceptable now, given
     /// the other current values? `Ok` for the current value itself.
     fn check(&self, name: &str, v: &Value) -> Result<(), String>;
+    /// Are these changes (each already accepted by [`LiveParams::check`] alone)
+    /// acceptable together, applied at once? (set_parameters_atomically)
+    fn check_together(&self, changes: &[(&str, Value)]) -> Result<(), String>;
     /// Applies an accepted value (hands it to the threads that use it).
     fn apply(&self, name: &str, v: &Value) -> Result<(), String>;
 }
 
-/// NodeOptions declaring every resolved parameter, so `ros2 param list/get` answer (in
-/// the Fast DDS request layout ros2-client serves). Run-time changes are refused with a
-/// message naming the parameter: values are applied at start only (restart with `-p`).
-pub fn node_options(table: &'static [Spec], vals: &Values) -> ros2_client::NodeOptions {
-    node_options_live(table, vals, None)
+/// How a node's parameters behave at run time: every resolved value is declared, so
+/// `ros2 param list/get/describe` answer; `ros2 param set` of a `dynamic` parameter goes
+/// through `live` (the table's type and range as at start, then [`LiveParams::check`];
+/// applied by [`LiveParams::apply`]); every other change is refused with a message naming
+/// the parameter: applied at start only (restart with `-p`). Without `live` every change
+/// is refused. Used by ros2-client's parameter store (validator and set action,
+/// [`ParamRules::node_options`]) and by the parameter services
+/// (`crate::param_service`: set_parameters_atomically, describe).
+#[derive(Clone)]
+pub struct ParamRules {
+    table: &'static [Spec],
+    start: Values,
+    live: Option<std::sync::Arc<dyn LiveParams>>,
 }
 
-/// As [`node_options`], and `ros2 param set` of a `dynamic` parameter goes through
-/// `live`: the validator checks type and range (the table's rule, as at start), then
-/// [`LiveParams::check`]; the set action calls [`LiveParams::apply`]. Other parameters
-/// keep refusing changes with "applied at start only". Without `live` every change is
-/// refused.
-pub fn node_options_live(table: &'static [Spec], vals: &Values, live: Option<std::sync::Arc<dyn LiveParams>>) -> ros2_client::NodeOptions {
-    let mut o = ros2_client::NodeOptions::new().enable_rosout(true).start_parameter_services(true);
-    for spec in table {
-        if let Some(v) = vals.get(spec.name) {
-            o = o.declare_parameter(spec.name, to_ros(v));
+impl ParamRules {
+    pub fn new(table: &'static [Spec], vals: &Values, live: Option<std::sync::Arc<dyn LiveParams>>) -> ParamRules {
+        ParamRules { table, start: vals.clone(), live }
+    }
+
+    fn spec(&self, name: &str) -> Option<&'static Spec> {
+        self.table.iter().find(|s| s.name == name)
+    }
+
+    /// May `name` change at run time?
+    fn is_live(&self, spec: &Spec) -> bool {
+        spec.dynamic && self.live.is_some()
+    }
+
+    /// The validator: may `name` take `v` now?
+    pub fn validate(&self, name: &str, v: &ros2_client::ParameterValue) -> Result<(), String> {
+        let Some(spec) = self.spec(name) else {
+            return Err(format!("unknown parameter '{name}'"));
+        };
+        let x = from_ros(spec, v).map_err(|e| e.to_string())?;
+        match &self.live {
+            Some(l) if spec.dynamic => l.check(name, &x).map_err(|e| format!("parameter '{name}': {e}")),
+            _ if self.start.get(name) == Some(&x) => Ok(()), // the declaration itself
+            _ => Err(format!("parameter '{name}' is applied at start only; restart with -p {name}:=...")),
         }
     }
-    let start = vals.clone();
-    let live_v = live.clone();
-    let o = o.parameter_validator(Box::new(move |name: &str, v: &ros2_client::ParameterValue| {
-        match table.iter().find(|s| s.name == name) {
-            None => Err(format!("unknown parameter '{name}'")),
-            Some(spec) => match from_ros(spec, v) {
-                Err(e) => Err(e.to_string()),
-                Ok(x) => match (&live_v, spec.dynamic) {
-                    (Some(l), true) => l.check(name, &x).map_err(|e| format!("parameter '{name}': {e}")),
-                    _ if start.get(name) == Some(&x) => Ok(()), // the declaration itself
-                    _ => Err(format!("parameter '{name}' is applied at start only; restart with -p {name}:=...")),
-                },
-            },
-        }
-    }));
-    o.parameter_set_action(Box::new(move |name: &str, v: &ros2_client::ParameterValue| {
-        match (&live, table.iter().find(|s| s.name == name)) {
+
+    /// The set action: hands an accepted value over.
+    pub fn apply(&self, name: &str, v: &ros2_client::ParameterValue) -> Result<(), String> {
+        match (&self.live, self.spec(name)) {
             (Some(l), Some(spec)) if spec.dynamic => {
                 let x = from_ros(spec, v).map_err(|e| e.to_string())?;
                 l.apply(name, &x)
             }
             _ => Ok(()),
         }
-    }))
+    }
+
+    /// Changes that each passed [`ParamRules::validate`], checked together
+    /// (set_parameters_atomically): the live ones go to [`LiveParams::check_together`].
+    pub fn check_together(&self, changes: &[(String, ros2_client::ParameterValue)]) -> Result<(), String> {
+        let Some(l) = &self.live else { return Ok(()) };
+        let mut live = Vec::new();
+        for (name, v) in changes {
+            if let Some(spec) = self.spec(name).filter(|s| s.dynamic) {
+                live.push((name.as_str(), from_ros(spec, v).map_err(|e| e.to_string())?));
+            }
+        }
+        if live.len() < 2 {
+            return Ok(());
+        }
+        l.check_together(&live).map_err(|e| {
+            let names: Vec<&str> = live.iter().map(|(n, _)| *n).collect();
+            format!("parameters {} together: {e}", names.join(", "))
+        })
+    }
+
+    /// NodeOptions: rosout on, every resolved value declared, the validator and set action
+    /// above, and ros2-client's parameter services OFF — `crate::param_service` serves
+    /// them in both request layouts (ros2-client's answer the Fast DDS layout only).
+    pub fn node_options(&self) -> ros2_client::NodeOptions {
+        let mut o = ros2_client::NodeOptions::new().enable_rosout(true).start_parameter_services(false);
+        for spec in self.table {
+            if let Some(v) = self.start.get(spec.name) {
+                o = o.declare_parameter(spec.name, to_ros(v));
+            }
+        }
+        let (r1, r2) = (self.clone(), self.clone());
+        o.parameter_validator(Box::new(move |name: &str, v: &ros2_client::ParameterValue| r1.validate(name, v)))
+            .parameter_set_action(Box::new(move |name: &str, v: &ros2_client::ParameterValue| r2.apply(name, v)))
+    }
+
+    /// `describe_parameters` of `name` whose current value is `current` (None = no such
+    /// parameter: ros2-client's "unknown parameter" descriptor). From the table: type,
+    /// description, the rule (`floating_point_range` / `integer_range` for inclusive
+    /// ranges; always as text in `additional_constraints`), read-only unless the
+    /// parameter can change at run time. Names outside the table (ros2-client's built-in
+    /// `use_sim_time`): ros2-client's descriptor.
+    pub fn describe(&self, name: &str, current: Option<&ros2_client::ParameterValue>) -> ros2_client::parameters::ParameterDescriptor {
+        use ros2_client::parameters::{NumericRange, ParameterDescriptor};
+        let Some(v) = current else {
+            return ParameterDescriptor::unknown(name);
+        };
+        let Some(spec) = self.spec(name) else {
+            return ParameterDescriptor::from_value(name, v);
+        };
+        let range = match (spec.kind, spec.check) {
+            (Kind::Double | Kind::DoubleArray, Check::Range(a, b)) => NumericRange::FloatingPointRange { from_value: a, to_value: b, step: 0.0 },
+            (Kind::Int, Check::Range(a, b)) => NumericRange::IntegerRange { from_value: a.ceil() as i64, to_value: b.floor() as i64, step: 0 },
+            _ => NumericRange::NotSpecified,
+        };
+        let live = self.is_live(spec);
+        let elems = if spec.kind == Kind::DoubleArray { "each element " } else { "" };
+        let additional_constraints = match spec.check {
+            Check::Any => String::new(),
+            c => format!("{elems}{c}"),
+        };
+        let additional_constraints = if live {
+            additional_constraints
+        } else {
+            let sep = if additional_constraints.is_empty() { "" } else { "; " };
+            format!("{additional_constraints}{sep}applied at start only (restart with -p {name}:=...)")
+        };
+        ParameterDescriptor {
+            name: name.to_string(),
+            param_type: v.to_parameter_type(),
+            description: spec.doc.to_string(),
+            additional_constraints,
+            read_only: !live,
+            dynamic_typing: false,
+            range,
+        }
+    }
 }

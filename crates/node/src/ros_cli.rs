@@ -1,7 +1,8 @@
 //! `hybrid-smc call …` / `hybrid-smc param …`: a small ROS 2 client for users without a ROS 2 installation
 //! (and for the end-to-end tests), on ros2-client in the Fast DDS request layout
-//! (`ServiceMapping::Enhanced`; the nodes' Trigger servers also answer rmw_cyclonedds'
-//! layout, `crate::trigger_service`).
+//! (`ServiceMapping::Enhanced`; the nodes' Trigger and parameter servers also answer
+//! rmw_cyclonedds' layout, `crate::dual_service`, so `ros2 service call` / `ros2 param`
+//! work on either middleware too).
 //!
 //! ```text
 //! hybrid-smc call rearm            # /hybrid_smc_controller/rearm  (std_srvs/srv/Trigger)
@@ -45,6 +46,20 @@ pub(crate) fn run_with_spinner<F: std::future::Future>(spinner: ros2_client::Spi
     }))
 }
 
+/// One call: sends `req`, returns its reply. The reply topic carries the replies to every
+/// client of the service, also in rmw_cyclonedds' layout (`crate::dual_service`), which
+/// this Fast DDS-layout client may fail to decode: those are skipped (ros2-client's
+/// `async_call_service` would fail on them), the one for this request is kept.
+pub(crate) async fn call<Q: ros2_client::Message + 'static, A: ros2_client::Message + 'static>(client: &Client<Q, A>, req: Q) -> Result<A, String> {
+    let id = client.async_send_request(req).await.map_err(|e| format!("{e:?}"))?;
+    loop {
+        match client.async_receive_response(id).await {
+            Ok(r) => return Ok(r),
+            Err(e) => tracing::debug!("skipped a reply that is not for this client: {e:?}"),
+        }
+    }
+}
+
 /// Expands `rearm` / `reset` to the node-private service names in `ns`.
 pub fn service_name(what: &str, ns: &str) -> String {
     let ns = ns.trim_end_matches('/');
@@ -72,16 +87,7 @@ pub fn call_trigger(service: &str, timeout: Duration) -> Result<Option<TriggerRe
         client.wait_for_service(&node).await;
         // matched; give the reliable writer a moment to learn the reader's locators
         tokio::time::sleep(Duration::from_millis(50)).await;
-        let id = client.async_send_request(TriggerRequest::default()).await.map_err(|e| format!("{e:?}"))?;
-        // The reply topic carries the replies to every client of the service, also in
-        // rmw_cyclonedds' layout (crate::trigger_service), which this Fast DDS-layout
-        // client may fail to decode: skip those, keep the one for `id`.
-        loop {
-            match client.async_receive_response(id).await {
-                Ok(r) => break Ok::<_, String>(r),
-                Err(e) => tracing::debug!("call {service}: skipped a reply that is not for this client: {e:?}"),
-            }
-        }
+        call(&client, TriggerRequest::default()).await
     };
     match run_with_spinner(spinner, timeout, fut)? {
         None => Ok(None),
@@ -284,7 +290,7 @@ pub fn param_main(args: Vec<String>) -> ExitCode {
                 "list" => {
                     list.wait_for_service(&node).await;
                     tokio::time::sleep(Duration::from_millis(50)).await;
-                    let r = list.async_call_service(rcl::ListParametersRequest { prefixes: vec![], depth: 0 }).await.map_err(|e| format!("{e:?}"))?;
+                    let r = call(&list, rcl::ListParametersRequest { prefixes: vec![], depth: 0 }).await?;
                     let mut names = r.result.names;
                     names.sort();
                     for n in names {
@@ -294,7 +300,7 @@ pub fn param_main(args: Vec<String>) -> ExitCode {
                 "get" => {
                     get.wait_for_service(&node).await;
                     tokio::time::sleep(Duration::from_millis(50)).await;
-                    let r = get.async_call_service(rcl::GetParametersRequest { names: items.clone() }).await.map_err(|e| format!("{e:?}"))?;
+                    let r = call(&get, rcl::GetParametersRequest { names: items.clone() }).await?;
                     for (k, n) in items.iter().enumerate() {
                         let v = r.values.get(k).cloned().map(ros2_client::ParameterValue::from).unwrap_or(ros2_client::ParameterValue::NotSet);
                         if v == ros2_client::ParameterValue::NotSet {
@@ -308,13 +314,13 @@ pub fn param_main(args: Vec<String>) -> ExitCode {
                     set.wait_for_service(&node).await;
                     tokio::time::sleep(Duration::from_millis(50)).await;
                     let names: Vec<String> = sets.iter().map(|(k, _)| k.clone()).collect();
-                    let t = types.async_call_service(rcl::GetParameterTypesRequest { names }).await.map_err(|e| format!("{e:?}"))?;
+                    let t = call(&types, rcl::GetParameterTypesRequest { names }).await?;
                     let mut params = vec![];
                     for (k, (n, v)) in sets.iter().enumerate() {
                         let pv = param_value(v, t.values.get(k).copied().unwrap_or(0)).map_err(|e| format!("{n}: {e}"))?;
                         params.push(ros2_client::parameters::raw::Parameter { name: n.clone(), value: pv.into() });
                     }
-                    let r = set.async_call_service(rcl::SetParametersRequest { parameter: params }).await.map_err(|e| format!("{e:?}"))?;
+                    let r = call(&set, rcl::SetParametersRequest { parameter: params }).await?;
                     for (k, (n, v)) in sets.iter().enumerate() {
                         match r.results.get(k) {
                             Some(x) if x.successful => println!("{n}: set to {v}"),

@@ -28,7 +28,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::Vector3;
-use ros2_client::{NodeOptions, Publisher, Subscription};
+use ros2_client::{Publisher, Subscription};
 use rustdds::mio1::{Events, Interest, Poll, Token};
 
 use crate::dds;
@@ -85,7 +85,9 @@ fn usage() -> String {
     )
 }
 
-pub fn configure(args: &[String]) -> Result<(RosArgs, SimParams), (String, u8)> {
+/// The command line resolved: ROS arguments, typed parameters, and the values (declared
+/// on the node, so the parameter services list and describe them).
+pub fn configure(args: &[String]) -> Result<(RosArgs, SimParams, params::Values), (String, u8)> {
     let ra = RosArgs::parse(args).map_err(|e| (format!("{e}\n{}", usage()), 2))?;
     for o in &ra.other {
         match o.as_str() {
@@ -98,7 +100,7 @@ pub fn configure(args: &[String]) -> Result<(RosArgs, SimParams), (String, u8)> 
     let fqn = crate::controller::fqn(&ra, NODE_NAME);
     let vals = params::resolve(SIM_PARAMS, &ra, &fqn, "").map_err(|e| (e.to_string(), 2))?;
     let p = SimParams::from_values(&vals).map_err(|e| (e.to_string(), 2))?;
-    Ok((ra, p))
+    Ok((ra, p, vals))
 }
 
 /// q0, or the IK solution for `initial_tool` seeded with q0.
@@ -167,7 +169,7 @@ pub fn build_sim(p: &SimParams) -> Result<(arm::Model, sim::Simulator, Vec<f64>)
 pub fn sim_main(args: Vec<String>) -> ExitCode {
     rt::set_default_thread_stack();
     crate::init_logging();
-    let (ra, p) = match configure(&args) {
+    let (ra, p, vals) = match configure(&args) {
         Ok(x) => x,
         Err((msg, code)) => {
             if code == 0 {
@@ -186,7 +188,7 @@ pub fn sim_main(args: Vec<String>) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match run(ra, p, model, simu, q0) {
+    match run(ra, p, vals, model, simu, q0) {
         Ok(()) => ExitCode::SUCCESS,
         Err(m) => {
             eprintln!("hybrid-smc sim: {m}");
@@ -267,9 +269,11 @@ struct Pubs {
     clock: Publisher<msgs::Clock>,
 }
 
-fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q0: Vec<f64>) -> Result<(), String> {
+fn run(ra: RosArgs, p: SimParams, vals: params::Values, model: arm::Model, mut simu: sim::Simulator, q0: Vec<f64>) -> Result<(), String> {
     let name = ra.node_name(NODE_NAME).to_string();
-    let (ctx, mut node) = dds::open_node(&ra, NODE_NAME, NodeOptions::new().enable_rosout(true))?;
+    // every parameter declared (list/get/describe); changes refused: applied at start only
+    let rules = params::ParamRules::new(SIM_PARAMS, &vals, None);
+    let (ctx, mut node) = dds::open_node(&ra, NODE_NAME, rules.node_options())?;
     let t = |n: &str| ra.resolve_topic(&name, n);
     let cmd_topic = t("effort_controller/commands");
     let tp = dds::topic(&node, &cmd_topic, "std_msgs", "Float64MultiArray", &qos::RELIABLE10)?;
@@ -286,9 +290,13 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
         }
     };
     let reset_server = TriggerServer::new(&ctx, &mut node, &t("~/reset"))?;
+    let param_services = crate::param_service::ParamServices::new(&ctx, &mut node, &crate::controller::fqn(&ra, NODE_NAME), rules)?;
 
     let stop = dds::stop_flag();
     let spinner = dds::spawn_spinner(&mut node, stop.clone())?;
+    // shared with the parameter services' thread (get/set through ros2-client's store)
+    let node = Arc::new(node);
+    let param_thread = param_services.spawn(node.clone(), stop.clone())?;
     let n = model.nv();
     let names: Vec<String> = model.joint_names().to_vec();
     let mut cmds = CmdIn { sub: cmd_sub, n, seq: 0, last: Cmd::default(), rejected: 0, transit: rt::Hist::new(), handoff: rt::Hist::new() };
@@ -454,6 +462,7 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
     }
     stop.store(true, Ordering::SeqCst);
     let _ = srv.join();
+    let _ = param_thread.join();
     let _ = spinner.join();
     if let Ok(path) = std::env::var("HYBRID_SMC_SIM_BENCH_REPORT") {
         let r = rtt.total();
