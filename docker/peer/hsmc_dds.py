@@ -7,9 +7,10 @@ msg/hybrid_smc_msgs/msg/).
 The one copy of these types: the docker peer image carries this file (its build context
 is docker/ alone) and the test peers import it through tests/python/ros_msgs.py.
 """
+import dataclasses
 from dataclasses import dataclass, field
 
-from cyclonedds.idl import IdlStruct
+from cyclonedds.idl import IdlStruct, make_idl_struct
 from cyclonedds.idl.annotations import final
 from cyclonedds.idl.types import float64, int32, int64, sequence, uint8, uint32, uint64
 
@@ -214,6 +215,185 @@ class TriggerResponseCyclone(IdlStruct, typename="std_srvs::srv::dds_::Trigger_R
     sequence_number: int64 = 0
     success: bool = False
     message: str = ""
+
+
+def cyclone_layout(cls):
+    """A service request or response type in the Fast DDS layout (bare, like the ones
+    below) → the same DDS type with rmw_cyclonedds' header {uint64 client_guid; int64
+    sequence_number} as leading members (the layout of the TriggerRequestCyclone /
+    TriggerResponseCyclone pair above)."""
+    fields = {"client_guid": uint64, "sequence_number": int64}
+    fields.update({f.name: f.type for f in dataclasses.fields(cls)})
+    new = make_idl_struct(cls.__name__ + "Cyclone", cls.__idl_typename__, fields, dataclassify=False)
+    new.client_guid = 0
+    new.sequence_number = 0
+    for f in dataclasses.fields(cls):
+        setattr(new, f.name, field(default=f.default, default_factory=f.default_factory))
+    return final(dataclass(new))
+
+
+# rcl_interfaces (the nodes' parameter services ~/get_parameters, ~/get_parameter_types,
+# ~/set_parameters, ~/set_parameters_atomically, ~/list_parameters, ~/describe_parameters),
+# field order as in rcl_interfaces/msg/*.msg and srv/*.srv. Bounded sequences (<=1) are
+# plain sequences here: the same bytes in XCDR1.
+@final
+@dataclass
+class ParameterValue(IdlStruct, typename="rcl_interfaces::msg::dds_::ParameterValue_"):
+    type: uint8 = 0  # ParameterType: 0 not set, 1 bool, 2 integer, 3 double, 4 string, 8 double[], 9 string[]
+    bool_value: bool = False
+    integer_value: int64 = 0
+    double_value: float64 = 0.0
+    string_value: str = ""
+    byte_array_value: sequence[uint8] = field(default_factory=list)
+    bool_array_value: sequence[bool] = field(default_factory=list)
+    integer_array_value: sequence[int64] = field(default_factory=list)
+    double_array_value: sequence[float64] = field(default_factory=list)
+    string_array_value: sequence[str] = field(default_factory=list)
+
+
+@final
+@dataclass
+class Parameter(IdlStruct, typename="rcl_interfaces::msg::dds_::Parameter_"):
+    name: str = ""
+    value: ParameterValue = field(default_factory=ParameterValue)
+
+
+@final
+@dataclass
+class SetParametersResult(IdlStruct, typename="rcl_interfaces::msg::dds_::SetParametersResult_"):
+    successful: bool = False
+    reason: str = ""
+
+
+@final
+@dataclass
+class FloatingPointRange(IdlStruct, typename="rcl_interfaces::msg::dds_::FloatingPointRange_"):
+    from_value: float64 = 0.0
+    to_value: float64 = 0.0
+    step: float64 = 0.0
+
+
+@final
+@dataclass
+class IntegerRange(IdlStruct, typename="rcl_interfaces::msg::dds_::IntegerRange_"):
+    from_value: int64 = 0
+    to_value: int64 = 0
+    step: uint64 = 0
+
+
+@final
+@dataclass
+class ParameterDescriptor(IdlStruct, typename="rcl_interfaces::msg::dds_::ParameterDescriptor_"):
+    name: str = ""
+    type: uint8 = 0
+    description: str = ""
+    additional_constraints: str = ""
+    read_only: bool = False
+    dynamic_typing: bool = False
+    floating_point_range: sequence[FloatingPointRange] = field(default_factory=list)
+    integer_range: sequence[IntegerRange] = field(default_factory=list)
+
+
+@final
+@dataclass
+class ListParametersResult(IdlStruct, typename="rcl_interfaces::msg::dds_::ListParametersResult_"):
+    names: sequence[str] = field(default_factory=list)
+    prefixes: sequence[str] = field(default_factory=list)
+
+
+@final
+@dataclass
+class GetParametersRequest(IdlStruct, typename="rcl_interfaces::srv::dds_::GetParameters_Request_"):
+    names: sequence[str] = field(default_factory=list)
+
+
+@final
+@dataclass
+class GetParametersResponse(IdlStruct, typename="rcl_interfaces::srv::dds_::GetParameters_Response_"):
+    values: sequence[ParameterValue] = field(default_factory=list)
+
+
+@final
+@dataclass
+class GetParameterTypesRequest(IdlStruct, typename="rcl_interfaces::srv::dds_::GetParameterTypes_Request_"):
+    names: sequence[str] = field(default_factory=list)
+
+
+@final
+@dataclass
+class GetParameterTypesResponse(IdlStruct, typename="rcl_interfaces::srv::dds_::GetParameterTypes_Response_"):
+    types: sequence[uint8] = field(default_factory=list)
+
+
+@final
+@dataclass
+class SetParametersRequest(IdlStruct, typename="rcl_interfaces::srv::dds_::SetParameters_Request_"):
+    parameters: sequence[Parameter] = field(default_factory=list)
+
+
+@final
+@dataclass
+class SetParametersResponse(IdlStruct, typename="rcl_interfaces::srv::dds_::SetParameters_Response_"):
+    results: sequence[SetParametersResult] = field(default_factory=list)
+
+
+@final
+@dataclass
+class SetParametersAtomicallyRequest(IdlStruct, typename="rcl_interfaces::srv::dds_::SetParametersAtomically_Request_"):
+    parameters: sequence[Parameter] = field(default_factory=list)
+
+
+@final
+@dataclass
+class SetParametersAtomicallyResponse(IdlStruct, typename="rcl_interfaces::srv::dds_::SetParametersAtomically_Response_"):
+    result: SetParametersResult = field(default_factory=SetParametersResult)
+
+
+@final
+@dataclass
+class ListParametersRequest(IdlStruct, typename="rcl_interfaces::srv::dds_::ListParameters_Request_"):
+    prefixes: sequence[str] = field(default_factory=list)
+    depth: uint64 = 0
+
+
+@final
+@dataclass
+class ListParametersResponse(IdlStruct, typename="rcl_interfaces::srv::dds_::ListParameters_Response_"):
+    result: ListParametersResult = field(default_factory=ListParametersResult)
+
+
+@final
+@dataclass
+class DescribeParametersRequest(IdlStruct, typename="rcl_interfaces::srv::dds_::DescribeParameters_Request_"):
+    names: sequence[str] = field(default_factory=list)
+
+
+@final
+@dataclass
+class DescribeParametersResponse(IdlStruct, typename="rcl_interfaces::srv::dds_::DescribeParameters_Response_"):
+    descriptors: sequence[ParameterDescriptor] = field(default_factory=list)
+
+
+@final
+@dataclass
+class ParameterEvent(IdlStruct, typename="rcl_interfaces::msg::dds_::ParameterEvent_"):
+    stamp: Time = field(default_factory=Time)
+    node: str = ""
+    new_parameters: sequence[Parameter] = field(default_factory=list)
+    changed_parameters: sequence[Parameter] = field(default_factory=list)
+    deleted_parameters: sequence[Parameter] = field(default_factory=list)
+
+
+# service name → (request, response) in the Fast DDS layout; cyclone_layout() of each for
+# rmw_cyclonedds'
+PARAMETER_SERVICES = {
+    "get_parameters": (GetParametersRequest, GetParametersResponse),
+    "get_parameter_types": (GetParameterTypesRequest, GetParameterTypesResponse),
+    "set_parameters": (SetParametersRequest, SetParametersResponse),
+    "set_parameters_atomically": (SetParametersAtomicallyRequest, SetParametersAtomicallyResponse),
+    "list_parameters": (ListParametersRequest, ListParametersResponse),
+    "describe_parameters": (DescribeParametersRequest, DescribeParametersResponse),
+}
 
 
 # ControllerState.phase (msg/hybrid_smc_msgs/msg/ControllerState.msg). Peers go by phase_name so

@@ -33,12 +33,12 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cyclonedds.core import DDSException, Policy, Qos  # noqa: E402
+from cyclonedds.core import DDSException  # noqa: E402
 from cyclonedds.domain import DomainParticipant  # noqa: E402
-from cyclonedds.pub import DataWriter  # noqa: E402
 from cyclonedds.sub import DataReader  # noqa: E402
 from cyclonedds.topic import Topic  # noqa: E402
-from cyclonedds.util import duration  # noqa: E402
+
+from cyclone_service import SERVICES_QOS, CycloneServiceClient  # noqa: E402
 
 from ros_msgs import (  # noqa: E402
     RUNNING_PHASES,
@@ -48,78 +48,19 @@ from ros_msgs import (  # noqa: E402
     TriggerResponseCyclone,
 )
 
-# rmw_qos_profile_services_default
-SERVICES_QOS = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.Durability.Volatile,
-                   Policy.History.KeepLast(10))
-
 RESET = "/constrained_arm_sim/reset"
 REARM = "/hybrid_smc_controller/rearm"
 
 
-class CycloneClient:
-    """A std_srvs/Trigger client in rmw_cyclonedds' layout."""
+class CycloneClient(CycloneServiceClient):
+    """A std_srvs/Trigger client in rmw_cyclonedds' layout; ``mine`` holds
+    (seq, success, message) per reply carrying our guid."""
 
     def __init__(self, dp, service, guid_xor=0):
-        name = service.lstrip("/")
-        self.service = service
-        self.w = DataWriter(dp, Topic(dp, f"rq/{name}Request", TriggerRequestCyclone), qos=SERVICES_QOS)
-        self.r = DataReader(dp, Topic(dp, f"rr/{name}Reply", TriggerResponseCyclone), qos=SERVICES_QOS)
-        # what rmw_cyclonedds puts there (dds_instance_handle_t, uint64; Python returns it signed)
-        self.guid = self.w.get_instance_handle() & 0xFFFF_FFFF_FFFF_FFFF
-        self.expect_guid = self.guid ^ guid_xor
-        self.seq = 0
-        self.mine = []  # (seq, success, message) of every reply carrying our guid
-        self.foreign = 0  # decodable replies for another client
-        self.undecodable = 0  # replies in the other layout that do not even decode as ours
-        self.calls = 0
+        super().__init__(dp, service, TriggerRequestCyclone, TriggerResponseCyclone, guid_xor)
 
-    def wait_available(self, timeout):
-        """rmw_cyclonedds' service_is_available without serviceid user data: a matched
-        request reader and a matched reply writer."""
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if self.w.get_matched_subscriptions() and self.r.get_matched_publications():
-                return True
-            time.sleep(0.02)
-        return False
-
-    def drain(self):
-        while True:
-            try:
-                got = self.r.take(N=1)
-            except DDSException:
-                raise
-            except Exception:  # noqa: BLE001  (a reply in the Fast DDS layout, decoded as ours)
-                self.undecodable += 1
-                continue
-            if not got:
-                return
-            s = got[0]
-            if type(s).__name__ == "InvalidSample":
-                continue
-            if s.client_guid == self.expect_guid:
-                self.mine.append((s.sequence_number, s.success, s.message))
-            else:
-                self.foreign += 1
-
-    def call(self, timeout=3.0, linger=0.1):
-        """One call; returns (seq, the replies carrying our guid that arrived meanwhile)."""
-        self.drain()
-        n0 = len(self.mine)
-        self.seq += 1
-        self.calls += 1
-        self.w.write(TriggerRequestCyclone(client_guid=self.guid, sequence_number=self.seq))
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            self.drain()
-            if len(self.mine) > n0:
-                t = time.monotonic() + linger  # a duplicate would come right behind
-                while time.monotonic() < t:
-                    time.sleep(0.005)
-                    self.drain()
-                break
-            time.sleep(0.002)
-        return self.seq, self.mine[n0:]
+    def record(self, s):
+        return (s.sequence_number, s.success, s.message)
 
 
 class PlainListener:
