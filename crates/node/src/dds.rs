@@ -85,13 +85,13 @@ impl<T: Copy> Mailbox<T> {
 /// How often the spinner is polled. The ros2-client spinner also subscribes `/clock`
 /// (for its own sim time, which these nodes do not use): woken per sample, it cost the
 /// controller ≈ 1000 thread wake-ups/s and ≈ 5 % of a core beside a simulator
-/// publishing `/clock` at 1 kHz. Polled at this period instead, parameter requests and
-/// graph events wait at most this long; `/clock` samples just overwrite the reader's
-/// keep-last-1 slot in between.
+/// publishing `/clock` at 1 kHz. Polled at this period instead, graph events wait at
+/// most this long; `/clock` samples just overwrite the reader's keep-last-1 slot in
+/// between. (The parameter services are not the spinner's: `crate::param_service`.)
 pub const SPIN_POLL: Duration = Duration::from_millis(20);
 
 /// Starts the ros2-client spinner on its own thread (needed for discovery/matching,
-/// parameter services and rosout), polled every [`SPIN_POLL`] with a no-op waker (the
+/// graph events and rosout), polled every [`SPIN_POLL`] with a no-op waker (the
 /// spinner is executor-agnostic: every poll re-checks all its streams). Returns the
 /// thread handle; it ends when `stop` is set.
 pub fn spawn_spinner(node: &mut Node, stop: std::sync::Arc<std::sync::atomic::AtomicBool>) -> Result<std::thread::JoinHandle<()>, String> {
