@@ -361,8 +361,8 @@ mod tests {
     #[test]
     fn padding_to_four_is_still_the_whole_payload() {
         let mut b = cyclone(GUIDS[0], 7, &names(&["gains.k2"]), Rep::CDR_LE);
-        assert_ne!(b.len() % 4, 0, "the test needs an unpadded payload");
-        while b.len() % 4 != 0 {
+        assert!(!b.len().is_multiple_of(4), "the test needs an unpadded payload");
+        while !b.len().is_multiple_of(4) {
             b.push(0);
         }
         assert!(matches!(decode::<rcl::GetParametersRequest>(&b, Rep::CDR_LE).unwrap().layout, Layout::Cyclone(_)));
