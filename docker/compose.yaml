@@ -45,11 +45,10 @@ services:
     <<: *node
     hostname: controller
     depends_on: [sim]
-    # SCHED_FIFO for the control thread (rt.priority, tried by default); without these
-    # the controller logs a warning and runs normally scheduled
+    # SCHED_FIFO for the control thread (rt.priority, tried by default; CAP_SYS_NICE
+    # needs no rtprio ulimit, which some engines refuse to raise); without it the
+    # controller logs a warning and runs normally scheduled
     cap_add: [SYS_NICE]
-    ulimits:
-      rtprio: 99
     command: >-
       controller --ros-args --params-file ${HSMC_CONTROLLER_PARAMS:-config/controller.yaml}
       ${HSMC_CONTROLLER_ARGS:-}
