@@ -4,7 +4,8 @@
 #   crates/node/benches/ros_bench.sh [SECONDS] [OUT_DIR]
 # Needs: a release build (target/release/hybrid-smc or $HYBRID_SMC_BIN), cc, ddsperf
 # (Debian cyclonedds-tools) for the round-trip reference, python3 for the summary.
-# Takes about 2 × SECONDS + 90 s. The summary (summary.txt) puts every figure next to its
+# PARTS (default "loop rt") picks the parts: loop = the 1 kHz and 5 kHz control loops
+# with loop-jitter.c, rt = the round trips with ddsperf. Takes about 2 × SECONDS + 90 s. The summary (summary.txt) puts every figure next to its
 # same-run reference; the machine load (uptime) is recorded before each part.
 set -uo pipefail
 cd "$(dirname "$0")/../../.."
@@ -13,6 +14,8 @@ SECS=${1:-60}
 OUT=${2:-/tmp/hybrid-smc-bench}
 RT_SECS=${RT_SECS:-5}     # each round-trip measurement
 RT_ROUNDS=${RT_ROUNDS:-3} # alternating rounds of ours and ddsperf's
+PARTS=${PARTS:-loop rt}
+has_part() { case " $PARTS " in *" $1 "*) return 0;; esac; return 1; }
 mkdir -p "$OUT"
 rm -f "$OUT"/*.json "$OUT"/*.txt
 NETNS_RUN="${NETNS_RUN:-$ROOT/../shared/tools/netns-run}"
@@ -21,7 +24,7 @@ JIT=/tmp/loop-jitter
 cc -O2 "${LOOP_JITTER_SRC:-$ROOT/../shared/tools/anchors/loop-jitter.c}" -o $JIT
 # CTL_FLAGS: extra controller flags for the loop parts, e.g. "--rt-priority 80 --lock-memory"
 CTL_FLAGS=${CTL_FLAGS:-}
-export BIN JIT SECS OUT CTL_FLAGS RUST_LOG=warn
+export BIN JIT SECS OUT CTL_FLAGS PARTS RUST_LOG=warn
 load() { echo "$1: $(uptime)" >> "$OUT/load.txt"; }
 # per-thread on-CPU time (ns, /proc/<pid>/task/*/schedstat: exact, unlike the tick-sampled
 # utime/stime) and voluntary context switches
@@ -49,8 +52,10 @@ run_rate() {  # RATE: controller + realtime sim at RATE for SECS, loop-jitter be
     echo "{\"controller_cpu_percent\": $(echo "scale=2; ($c1-$c0)*100/$(getconf CLK_TCK)/$SECS" | bc), \"controller_cpu_percent_schedstat\": $sched, \"controller_rss_kb\": $rss}" > $OUT/cpu-'"$rate"'.json
     kill -INT $ctl; sleep 0.5; kill -INT $sim; wait'
 }
-run_rate 1000
-run_rate 5000
+if has_part loop; then
+  run_rate 1000
+  run_rate 5000
+fi
 # Round trip sim -> controller -> sim (lock-step: the sim steps once per command and
 # publishes wrench + joint state; the controller steps once per joint state) against
 # ddsperf ping-pong, in alternating rounds, each both back-to-back and paced at 200 Hz
@@ -72,6 +77,7 @@ ddsperf_pp() {  # RATE ("" = back-to-back, "200Hz") TAG
     ddsperf -D '"$RT_SECS"' ping '"$1"' > $OUT/ddsperf-'"$2"'.txt 2>&1
     kill $pong 2>/dev/null; wait'
 }
+has_part rt || RT_ROUNDS=0
 for r in $(seq 1 "$RT_ROUNDS"); do
   load "round trip, round $r"
   lockstep 0 b2b-$r
@@ -102,7 +108,9 @@ print(open(os.path.join(out, "load.txt")).read())
 for rate in (1000, 5000):
     c, j, cpu = js(f"controller-{rate}.json"), jitter(rate), js(f"cpu-{rate}.json")
     if not c or not j:
-        print(f"{rate} Hz: missing results"); continue
+        if "loop" in os.environ.get("PARTS", "loop rt").split():
+            print(f"{rate} Hz: missing results")
+        continue
     P = 1e6 / rate
     print(f"{rate} Hz: lateness p50 {c['lateness_us']['p50']} / p99 {c['lateness_us']['p99']} us, {c['overruns']} overruns;"
           f" loop-jitter.c p50 {j[0]} / p99 {j[1]} us, {int(j[2])} overruns -> ratio p50 {c['lateness_us']['p50']/max(j[0],1e-9):.2f}x,"
@@ -121,6 +129,12 @@ for mode in ("b2b", "200hz"):
         v = ddsperf_p50(f)
         if v is not None:
             ref.append(v)
+    for f in sorted(glob.glob(os.path.join(out, f"rt-{mode}-[0-9].json"))):
+        s, c = json.load(open(f)), js(os.path.basename(f).replace(".json", "-controller.json")) or {}
+        hops = f"sim -> controller write->receive p50 {c.get('js_write_to_receive_us', {}).get('p50')} us, controller -> sim {s.get('cmd_write_to_receive_us', {}).get('p50')} us"
+        if 'dds_fast_sends' in s:
+            hops += f"; sent from the writing thread / via the event loop: sim {s['dds_fast_sends']}/{s['dds_event_loop_sends']}, controller {c.get('dds_fast_sends')}/{c.get('dds_event_loop_sends')}"
+        print(f"  {os.path.basename(f)}: {hops}")
     if ours and ref:
         ratios = [a / b for a, b in zip(ours, ref)]
         print(f"round trip {mode}: ours p50 per round {ours} us, ddsperf p50 {[round(x, 1) for x in ref]} us -> ratio per round "

@@ -696,12 +696,15 @@ fn run(ra: RosArgs, p: ControllerParams, cfg: hybrid::ControllerConfig, model: a
         let c = stats.compute.total();
         let a = stats.age.total();
         let (jt, jh) = (stats.js_transit.total(), stats.js_handoff.total());
+        // Samples our writers sent from the writing thread vs via RustDDS's event
+        // loop (the vendored patch, vendor/rustdds/HYBRID_SMC_PATCH.md).
+        let (fast, slow) = rustdds::fast_send_stats();
         let s = format!(
-            "{{\"steps\": {}, \"overruns\": {}, \"lateness_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"compute_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"age_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {:.1}, \"cpu_s\": {:.3}, \"rejected\": {}, \"phase_locked\": {}, \"phase_error_us\": {:.1}, \"js_write_to_receive_us\": {{\"p50\": {}, \"p99\": {}}}, \"js_receive_to_take_us\": {{\"p50\": {}, \"p99\": {}}}}}\n",
+            "{{\"steps\": {}, \"overruns\": {}, \"lateness_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"compute_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"age_us\": {{\"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {:.1}, \"cpu_s\": {:.3}, \"rejected\": {}, \"phase_locked\": {}, \"phase_error_us\": {:.1}, \"js_write_to_receive_us\": {{\"p50\": {}, \"p99\": {}}}, \"js_receive_to_take_us\": {{\"p50\": {}, \"p99\": {}}}, \"dds_fast_sends\": {}, \"dds_event_loop_sends\": {}}}\n",
             stats.steps.load(Ordering::Relaxed), stats.overruns.load(Ordering::Relaxed),
             tot.p50_us, tot.p99_us, tot.max_us, c.p50_us, c.p99_us, c.max_us, a.p50_us, a.p99_us, a.max_us, rss, cpu, stats.counters.total(),
             stats.phase_locked.load(Ordering::Relaxed), stats.phase_error_ns.load(Ordering::Relaxed) as f64 * 1e-3,
-            jt.p50_us, jt.p99_us, jh.p50_us, jh.p99_us
+            jt.p50_us, jt.p99_us, jh.p50_us, jh.p99_us, fast, slow
         );
         let _ = std::fs::write(path, s);
     }

@@ -459,8 +459,9 @@ fn run(ra: RosArgs, p: SimParams, model: arm::Model, mut simu: sim::Simulator, q
         let r = rtt.total();
         let (ct, ch) = (cmds.transit.total(), cmds.handoff.total());
         let (rss, cpu) = rt::rss_and_cpu();
+        let (fast, slow) = rustdds::fast_send_stats(); // vendor/rustdds/HYBRID_SMC_PATCH.md
         let _ = std::fs::write(path, format!(
-            "{{\"lockstep_round_trip_us\": {{\"count\": {}, \"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {rss:.1}, \"cpu_s\": {cpu:.3}, \"sim_time_s\": {}, \"cmd_write_to_receive_us\": {{\"p50\": {}, \"p99\": {}}}, \"cmd_receive_to_take_us\": {{\"p50\": {}, \"p99\": {}}}}}\n",
+            "{{\"lockstep_round_trip_us\": {{\"count\": {}, \"p50\": {}, \"p99\": {}, \"max\": {}}}, \"rss_mb\": {rss:.1}, \"cpu_s\": {cpu:.3}, \"sim_time_s\": {}, \"cmd_write_to_receive_us\": {{\"p50\": {}, \"p99\": {}}}, \"cmd_receive_to_take_us\": {{\"p50\": {}, \"p99\": {}}}, \"dds_fast_sends\": {fast}, \"dds_event_loop_sends\": {slow}}}\n",
             r.count, r.p50_us, r.p99_us, r.max_us, simu.time(), ct.p50_us, ct.p99_us, ch.p50_us, ch.p99_us));
     }
     Ok(())
