@@ -142,4 +142,4 @@ for mode in ("b2b", "200hz"):
 EOF
 echo "== results in $OUT"
 cat "$OUT/summary.txt"
-for f in "$OUT"/threads-*.txt; do echo "--- $(basename "$f")"; cat "$f"; done
+for f in "$OUT"/threads-*.txt; do [ -f "$f" ] || continue; echo "--- $(basename "$f")"; cat "$f"; done
