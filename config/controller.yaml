@@ -74,7 +74,7 @@ hybrid_smc_controller:
     state_rate_hz: 100.0
     diagnostics_rate_hz: 1.0
     rt:
-      priority: 50                  # SCHED_FIFO priority, tried at start (0 = off); refused: warning + normal scheduling
+      priority: -1                  # SCHED_FIFO priority, tried at start; -1 = auto (50 with trigger timer, 0 with measurement); 0 = off; refused: warning + normal scheduling
       priority_required: false      # true: exit 1 if SCHED_FIFO is refused
       lock_memory: false
       cpu: -1

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The controller tries SCHED_FIFO for its control thread by default (rt.priority 50, as
-# ros2_control's controller manager does) and falls back to normal scheduling with a
+# The controller tries SCHED_FIFO for its control thread by default (rt.priority auto = 50
+# with the timer trigger, as ros2_control's controller manager does; normal scheduling with
+# trigger measurement) and falls back to normal scheduling with a
 # warning when refused; `--rt-priority N` makes a refusal fatal. Checked on the thread's
 # real policy (ps), as root and as an unprivileged user (setpriv; skipped if not root).
 source "$(dirname "$0")/lib/env.sh"
@@ -26,6 +27,11 @@ timeout --kill-after=5 60 "$NETNS_RUN" bash -c '
   echo "root, defaults: control thread $p"
   [ "$p" = "FF 50" ] || { echo "expected SCHED_FIFO 50 as root"; cat root.log; exit 1; }
   grep -q "SCHED_FIFO priority 50" root.log || { echo "no scheduling report in the log"; exit 1; }
+
+  ./hybrid-smc controller $args -p trigger:=measurement > meas.log 2>&1 & pid=$!
+  sleep 1.5; p=$(policy $pid); kill -INT $pid; wait $pid
+  echo "root, trigger measurement (auto: normal scheduling): control thread $p"
+  [ "${p%% *}" = TS ] || { echo "expected normal scheduling with trigger measurement"; exit 1; }
 
   RUST_LOG=info setpriv --reuid=65534 --regid=65534 --clear-groups ./hybrid-smc controller $args > user.log 2>&1 & pid=$!
   sleep 1.5; p=$(policy $pid); alive=$(kill -0 $pid 2>/dev/null && echo yes); kill -INT $pid; wait $pid

@@ -24,7 +24,12 @@ JIT=/tmp/loop-jitter
 cc -O2 "${LOOP_JITTER_SRC:-$ROOT/../shared/tools/anchors/loop-jitter.c}" -o $JIT
 # CTL_FLAGS: extra controller flags for the loop parts, e.g. "--rt-priority 80 --lock-memory"
 CTL_FLAGS=${CTL_FLAGS:-}
-export BIN JIT SECS OUT CTL_FLAGS PARTS RUST_LOG=warn
+# JIT_ARGS: extra arguments of the C floor, "fifo" = SCHED_FIFO 80 (the controller tries
+# SCHED_FIFO 50 by default, so that is the like-for-like floor when it gets it)
+JIT_ARGS=${JIT_ARGS:-}
+# CTL_PARAMS: extra controller parameters (loop and round-trip parts), e.g. "-p rt.priority:=0"
+CTL_PARAMS=${CTL_PARAMS:-}
+export BIN JIT SECS OUT CTL_FLAGS CTL_PARAMS JIT_ARGS PARTS RUST_LOG=warn
 load() { echo "$1: $(uptime)" >> "$OUT/load.txt"; }
 # per-thread on-CPU time (ns, /proc/<pid>/task/*/schedstat: exact, unlike the tick-sampled
 # utime/stime) and voluntary context switches
@@ -41,10 +46,10 @@ run_rate() {  # RATE: controller + realtime sim at RATE for SECS, loop-jitter be
     "$BIN" sim --ros-args --params-file config/sim.yaml -p rate_hz:='"$rate"' & sim=$!
     sleep 0.5
     HYBRID_SMC_BENCH_REPORT=$OUT/controller-'"$rate"'.json "$BIN" controller $CTL_FLAGS --ros-args --params-file config/controller.yaml \
-        -p rate_hz:='"$rate"' -p watchdog.max_age:=0.5 & ctl=$!
+        -p rate_hz:='"$rate"' -p watchdog.max_age:=0.5 $CTL_PARAMS & ctl=$!
     sleep 2
     c0=$(awk "{print \$14+\$15}" /proc/$ctl/stat); bash $OUT/threads.sh $ctl | sort > $OUT/.t0
-    $JIT '"$rate"' $SECS > $OUT/loop-jitter-'"$rate"'.txt
+    $JIT '"$rate"' $SECS $JIT_ARGS > $OUT/loop-jitter-'"$rate"'.txt
     c1=$(awk "{print \$14+\$15}" /proc/$ctl/stat); bash $OUT/threads.sh $ctl | sort > $OUT/.t1
     rss=$(awk "/VmRSS/{print \$2}" /proc/$ctl/status)
     join $OUT/.t0 $OUT/.t1 | awk -v s=$SECS "{printf \"%-16s %6.2f %% %7.0f wake-ups/s\n\", \$2, (\$6-\$3)/1e7/s, (\$7-\$4)/s; t+=(\$6-\$3)/1e7/s} END {printf \"total            %6.2f %%\n\", t}" > $OUT/threads-'"$rate"'.txt
@@ -66,7 +71,7 @@ lockstep() {  # PACE_HZ (0 = back-to-back) TAG
     HYBRID_SMC_SIM_BENCH_REPORT=$OUT/rt-'"$2"'.json "$BIN" sim --ros-args --params-file config/sim.yaml -p mode:=lockstep \
         -p plant.viscous:=[] -p dt:=0.001 '"$([ "$1" != 0 ] && echo "-p lockstep_pace_hz:=$1")"' & sim=$!
     sleep 0.5
-    HYBRID_SMC_BENCH_REPORT=$OUT/rt-'"$2"'-controller.json "$BIN" controller --ros-args --params-file config/controller.yaml -p trigger:=measurement & ctl=$!
+    HYBRID_SMC_BENCH_REPORT=$OUT/rt-'"$2"'-controller.json "$BIN" controller --ros-args --params-file config/controller.yaml -p trigger:=measurement $CTL_PARAMS & ctl=$!
     sleep '"$RT_SECS"'
     kill -INT $ctl; sleep 0.3; kill -INT $sim; wait'
 }

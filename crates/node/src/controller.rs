@@ -100,7 +100,7 @@ param_table! {
     stamp_resync: i64 = "stamps.resync_after", Int, "20", Check::Range(0.0, 1e6), false, "After this many consecutive non-decreasing backwards stamps of a stale stream, accept the new time base (publisher restarted); 0 = never";
     state_rate: f64 = "state_rate_hz", Double, "100.0", Check::Range(0.0, 1000.0), false, "Rate of /hybrid_smc/state (Hz; 0 = off)";
     diag_rate: f64 = "diagnostics_rate_hz", Double, "1.0", Check::Range(0.0, 100.0), false, "Rate of /diagnostics (Hz; 0 = off)";
-    rt_priority: i64 = "rt.priority", Int, "50", Check::Range(0.0, 99.0), false, "SCHED_FIFO priority of the control thread (0 = normal scheduling). Tried at start like ros2_control's controller manager: if refused, a warning, normal scheduling, reported in /diagnostics (rt.scheduling) unless rt.priority_required";
+    rt_priority: i64 = "rt.priority", Int, "-1", Check::Range(-1.0, 99.0), false, "SCHED_FIFO priority of the control thread (0 = normal scheduling; -1 = auto: 50 with trigger timer, 0 with trigger measurement, whose pace is the data's). Tried at start like ros2_control's controller manager: if refused, a warning, normal scheduling, reported in /diagnostics (rt.scheduling) unless rt.priority_required";
     rt_priority_required: bool = "rt.priority_required", Bool, "false", Check::Any, false, "Exit with an error (code 1) if SCHED_FIFO is refused instead of falling back to normal scheduling; --rt-priority N sets it";
     lock_memory: bool = "rt.lock_memory", Bool, "false", Check::Any, false, "mlockall at start; fails loudly if refused";
     cpu: i64 = "rt.cpu", Int, "-1", Check::Range(-1.0, 1023.0), false, "Pin the control thread to this CPU (-1 = no pinning)";
@@ -1022,6 +1022,20 @@ impl Intake {
     }
 }
 
+/// `rt.priority` as applied: -1 (auto, the default) is 50 for the timer trigger and 0
+/// (normal scheduling) for the measurement trigger. A lock-step loop has no period of
+/// its own to keep, and there SCHED_FIFO cost throughput on this 2-core VM: the RustDDS
+/// threads it wakes (normal priority) received 4× later at p50, ≈ 1 ms at p99, and the
+/// back-to-back lock-step rate fell from ≈ 12,000 to 800–2,800 steps/s
+/// (docs/BENCHMARKS.md). An explicit value applies in both modes.
+pub fn effective_rt_priority(rt_priority: i64, trigger: &str) -> i64 {
+    match rt_priority {
+        p if p >= 0 => p,
+        _ if trigger == "measurement" => 0,
+        _ => 50,
+    }
+}
+
 /// Applies the `rt.*` options to the calling (control) thread; Err = refused (fatal).
 /// SCHED_FIFO is tried by default (`rt.priority` 50, as ros2_control's controller
 /// manager does): beside CPU-bound work a normally scheduled loop is preempted
@@ -1032,20 +1046,20 @@ fn apply_rt(p: &ControllerParams) -> Result<String, String> {
     if !rt::set_timer_slack_1ns() {
         tracing::warn!("prctl(PR_SET_TIMERSLACK, 1) refused");
     }
-    let sched = if p.rt_priority > 0 {
-        match rt::set_fifo_priority(p.rt_priority as i32) {
-            Ok(()) => format!("SCHED_FIFO priority {}", p.rt_priority),
+    let prio = effective_rt_priority(p.rt_priority, &p.trigger);
+    let sched = if prio > 0 {
+        match rt::set_fifo_priority(prio as i32) {
+            Ok(()) => format!("SCHED_FIFO priority {prio}"),
             Err(e) if p.rt_priority_required => {
-                return Err(format!("rt.priority / --rt-priority {}: SCHED_FIFO refused: {e}", p.rt_priority))
+                return Err(format!("rt.priority / --rt-priority {prio}: SCHED_FIFO refused: {e}"))
             }
             Err(e) => {
                 tracing::warn!(
-                    "rt.priority {}: SCHED_FIFO refused ({e}); running with normal scheduling. Allow it (CAP_SYS_NICE, \
+                    "rt.priority {prio}: SCHED_FIFO refused ({e}); running with normal scheduling. Allow it (CAP_SYS_NICE, \
                      `ulimit -r`, docker `--cap-add SYS_NICE`) for a loop that keeps its period beside other work, \
-                     or set rt.priority:=0 to silence this",
-                    p.rt_priority
+                     or set rt.priority:=0 to silence this"
                 );
-                format!("normal scheduling (SCHED_FIFO {} refused: {e})", p.rt_priority)
+                format!("normal scheduling (SCHED_FIFO {prio} refused: {e})")
             }
         }
     } else {
@@ -1591,6 +1605,14 @@ pub fn phase_of(s: &Snapshot) -> (u8, String) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rt_priority_auto_is_fifo_50_on_the_timer_only() {
+        assert_eq!(effective_rt_priority(-1, "timer"), 50);
+        assert_eq!(effective_rt_priority(-1, "measurement"), 0);
+        assert_eq!(effective_rt_priority(70, "measurement"), 70);
+        assert_eq!(effective_rt_priority(0, "timer"), 0);
+    }
 
     #[test]
     fn rearm_answers_name_the_reason_and_joint() {
