@@ -21,6 +21,24 @@ SERVICES_QOS = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(millis
                    Policy.History.KeepLast(10))
 
 
+def take_valid(reader, on_undecodable=lambda: None):
+    """Every sample `reader` has now, one at a time, skipping invalid (dispose) samples; a
+    sample that does not decode as the reader's type calls `on_undecodable` and is skipped
+    (a reply in the other request layout, decoded as ours)."""
+    while True:
+        try:
+            got = reader.take(N=1)
+        except DDSException:
+            raise
+        except Exception:  # noqa: BLE001
+            on_undecodable()
+            continue
+        if not got:
+            return
+        if type(got[0]).__name__ != "InvalidSample":
+            yield got[0]
+
+
 class CycloneServiceClient:
     """Client of `service` with request / reply types `req_type` / `rep_type` in
     rmw_cyclonedds' layout (header members client_guid, sequence_number).
@@ -47,6 +65,9 @@ class CycloneServiceClient:
     def record(self, s):
         return s
 
+    def _count_undecodable(self):
+        self.undecodable += 1
+
     def wait_available(self, timeout):
         """rmw_cyclonedds' service_is_available without serviceid user data: a matched
         request reader and a matched reply writer."""
@@ -58,19 +79,7 @@ class CycloneServiceClient:
         return False
 
     def drain(self):
-        while True:
-            try:
-                got = self.r.take(N=1)
-            except DDSException:
-                raise
-            except Exception:  # noqa: BLE001  (a reply in the Fast DDS layout, decoded as ours)
-                self.undecodable += 1
-                continue
-            if not got:
-                return
-            s = got[0]
-            if type(s).__name__ == "InvalidSample":
-                continue
+        for s in take_valid(self.r, self._count_undecodable):
             if s.client_guid == self.expect_guid:
                 self.mine.append(self.record(s))
             else:

@@ -33,12 +33,11 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cyclonedds.core import DDSException  # noqa: E402
 from cyclonedds.domain import DomainParticipant  # noqa: E402
 from cyclonedds.sub import DataReader  # noqa: E402
 from cyclonedds.topic import Topic  # noqa: E402
 
-from cyclone_service import SERVICES_QOS, CycloneServiceClient  # noqa: E402
+from cyclone_service import SERVICES_QOS, CycloneServiceClient, take_valid  # noqa: E402
 
 from ros_msgs import (  # noqa: E402
     RUNNING_PHASES,
@@ -76,17 +75,8 @@ class PlainListener:
         self.got = []
 
     def drain(self):
-        while True:
-            try:
-                got = self.r.take(N=1)
-            except DDSException:
-                raise
-            except Exception:  # noqa: BLE001
-                continue
-            if not got:
-                return
-            if type(got[0]).__name__ != "InvalidSample":
-                self.got.append((got[0].success, got[0].message))
+        for s in take_valid(self.r):
+            self.got.append((s.success, s.message))
 
 
 class Check:
