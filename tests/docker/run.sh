@@ -47,6 +47,10 @@ export HSMC_CONFIG_DIR=$ROOT/config
 files=(-f docker/compose.yaml -f docker/compose.offline.yaml)
 [ $fake = 1 ] && files+=(-f tests/docker/compose.fake.yaml)
 for f in ${HSMC_TEST_COMPOSE_EXTRA:-}; do files+=(-f "$f"); done   # more overrides, space-separated
+# watchdog.max_age 0.25 s instead of the default 0.05: this VM freezes now and then for
+# 0.1-0.3 s (a bare C loop saw 181 ms), which faulted the controller mid-test; stopping the
+# sim container (part 2) is still seen within 0.25 s
+export HSMC_CONTROLLER_ARGS="${HSMC_CONTROLLER_ARGS:-} -p watchdog.max_age:=0.25"
 case ${HSMC_TEST_MODE:-realtime} in   # realtime = what `docker compose up` runs
   realtime) ;;
   lockstep) export HSMC_SIM_ARGS="${HSMC_SIM_ARGS:-} -p mode:=lockstep"

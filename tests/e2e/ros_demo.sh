@@ -13,8 +13,11 @@ BIN="${HYBRID_SMC_BIN:-${CARGO_TARGET_DIR:-$ROOT/target}/release/hybrid-smc}"
 [ -x "$NETNS_RUN" ] || { echo "ros_demo: netns-run not found"; exit 77; }
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-timeout 120 "$NETNS_RUN" "$BIN" demo --lockstep --quiet --force-tol 0.5 --json "$out/demo.json" || { echo "ros_demo: demo did not converge"; exit 1; }
-timeout 120 "$NETNS_RUN" "$BIN" demo --quiet --force-tol 0.5 --json "$out/demo-rt.json" || { echo "ros_demo: real-time demo did not converge"; exit 1; }
+# watchdog 0.25 s instead of 0.05: this VM freezes now and then for 0.1-0.3 s, which would
+# latch a stale fault (the watchdog is the fault_* tests' subject, not this one's)
+W="-c watchdog.max_age:=0.25"
+timeout 120 "$NETNS_RUN" "$BIN" demo --lockstep --quiet --force-tol 0.5 $W --json "$out/demo.json" || { echo "ros_demo: demo did not converge"; exit 1; }
+timeout 120 "$NETNS_RUN" "$BIN" demo --quiet --force-tol 0.5 $W --json "$out/demo-rt.json" || { echo "ros_demo: real-time demo did not converge"; exit 1; }
 "$BIN" simulate --scenario config/scenarios/paper.yaml --out "$out/sim" --quiet >/dev/null 2>&1 || { echo "ros_demo: simulate failed"; exit 1; }
 python3 - "$out/demo.json" "$out/sim/summary.json" "$out/demo-rt.json" <<'PY'
 import json, sys

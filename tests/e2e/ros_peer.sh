@@ -20,7 +20,9 @@ run_case() {
     export RUST_LOG=warn
     "$BIN" sim --ros-args --params-file config/sim.yaml -p mode:='"$mode"' & sim=$!
     sleep 0.5
-    "$BIN" controller --ros-args --params-file config/controller.yaml -p trigger:='"$trig"' & ctl=$!
+    # watchdog 0.25 s: this VM freezes now and then for 0.1-0.3 s (the watchdog is the
+    # fault_* tests subject)
+    "$BIN" controller --ros-args --params-file config/controller.yaml -p trigger:='"$trig"' -p watchdog.max_age:=0.25 & ctl=$!
     sleep 0.5
     (cd tests/python && timeout 90 "$PY" ros_peer.py '"$extra"'); rc=$?
     kill -0 $ctl 2>/dev/null || { echo "controller died"; rc=1; }

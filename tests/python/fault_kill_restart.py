@@ -280,7 +280,10 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True)
     ap.add_argument("--parts", default="sim,controller")
-    ap.add_argument("--max-age", type=float, default=0.05, help="controller watchdog.max_age (s)")
+    # 0.15 s, not the node default 0.05: this VM freezes now and then for 0.1-0.3 s (a bare
+    # C loop saw 181 ms), which faulted the controller before the kill; the reaction is
+    # still checked against 2 x this age
+    ap.add_argument("--max-age", type=float, default=0.15, help="controller watchdog.max_age (s)")
     ap.add_argument("--rearm-topic", default="hybrid_smc/rearm")
     ap.add_argument("--rearm-via", choices=["service", "topic"], default="service",
                     help="part sim: re-arm through the ~/rearm service (hybrid-smc call rearm) or the topic")

@@ -119,7 +119,9 @@ def main():
     ap.add_argument("--bin", required=True)
     ap.add_argument("--logdir", default="/tmp")
     a = ap.parse_args()
-    args = argparse.Namespace(bin=a.bin, logdir=a.logdir, max_age=0.05, rearm_topic="hybrid_smc/rearm", force_tol=1.5,
+    # watchdog 0.25 s, not 0.05: this VM freezes now and then for 0.1-0.3 s, which faulted
+    # the controller mid-test (the watchdog is fault_kill_restart's subject, not this one's)
+    args = argparse.Namespace(bin=a.bin, logdir=a.logdir, max_age=0.25, rearm_topic="hybrid_smc/rearm", force_tol=1.5,
                               rms_tol=4.0, converge_timeout=30.0, sim_arg=[], ctl_arg=[])
     rig = K.Rig(args)
     rig.sim = rig.spawn("sim")
