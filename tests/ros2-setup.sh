@@ -24,13 +24,27 @@ SRC=${HYBRID_SMC_ROS_SRC:-$ROOT/../shared/ros2}
 key=$(cat "$SRC/src/MANIFEST.txt" "$SRC/build-jazzy.sh" "$SRC/requirements.txt" | sha256sum | cut -c1-16)
 CACHE=${HYBRID_SMC_ROS_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/hybrid-smc}
 PREFIX=$CACHE/ros2-jazzy-$key
+# Packages of the same source set that build-jazzy.sh leaves out and the tests use
+# (pure Python, seconds): `ros2 lifecycle`.
+EXTRAS=(ros2lifecycle)
+extras_stamp=$PREFIX/.hybrid-smc-extras-$(echo "${EXTRAS[*]}" | sha256sum | cut -c1-8)
+build_extras() {
+  [ -f "$extras_stamp" ] && return 0
+  log "building ${EXTRAS[*]} into $PREFIX"
+  ( set +u; . "$PREFIX/setup.bash"; cd "$PREFIX.ws"
+    colcon build --base-paths src --merge-install --install-base "$PREFIX" --packages-select "${EXTRAS[@]}" \
+      --event-handlers console_cohesion- status- ) >"$PREFIX.extras.log" 2>&1 || {
+    tail -20 "$PREFIX.extras.log" >&2; log "extras build failed, log $PREFIX.extras.log"; exit 1; }
+  touch "$extras_stamp"
+}
 if [ -f "$PREFIX/.hybrid-smc-complete" ] && have_fastrtps "$PREFIX"; then
+  build_extras
   log "cached build $PREFIX"; echo "$PREFIX/setup.bash"; exit 0
 fi
 mkdir -p "$CACHE"
 exec 9>"$CACHE/.lock"
 flock 9   # two test runs on one machine build once
-if [ -f "$PREFIX/.hybrid-smc-complete" ]; then echo "$PREFIX/setup.bash"; exit 0; fi
+if [ -f "$PREFIX/.hybrid-smc-complete" ]; then build_extras; echo "$PREFIX/setup.bash"; exit 0; fi
 log "building ROS 2 Jazzy (Cyclone + Fast DDS, ~22 min on 2 cores) into $PREFIX"
 t0=$(date +%s)
 # colcon's workspace next to the prefix, so that an interrupted build resumes
@@ -42,5 +56,6 @@ if LD_LIBRARY_PATH=$PREFIX/lib ldd "$PREFIX/lib/librmw_fastrtps_cpp.so" | grep -
 fi
 echo "$(( $(date +%s) - t0 )) s" > "$PREFIX/.hybrid-smc-complete"
 rm -rf "$PREFIX.ws/build"   # keeps the install only (the build tree is ~1.5 GB)
+build_extras
 log "built in $(cat "$PREFIX/.hybrid-smc-complete")"
 echo "$PREFIX/setup.bash"
