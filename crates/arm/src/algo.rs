@@ -5,12 +5,12 @@
 //! The spatial inertia of a body with mass m, centre of mass c (world) and rotational inertia
 //! I_c about c is kept as (m, h = m·c, I_O = I_c + m(|c|²·1 − c cᵀ)), so that
 //! `I·(ω, v) = (I_O ω + h × v, m v − h × ω)` and composite inertias are plain sums.
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 use crate::{Data, JointKind, LinkId, Model};
 
 #[inline(always)]
-fn rodrigues(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+pub(crate) fn rodrigues(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = angle.sin_cos();
     let t = 1.0 - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
@@ -44,6 +44,7 @@ fn poison(data: &mut Data) {
     data.tool_rotation.fill(f64::NAN);
     data.tool_jacobian.fill(f64::NAN);
     data.tool_drift.fill(f64::NAN);
+    data.tool_velocity.fill(f64::NAN);
 }
 
 /// Body poses, world joint axes and motion subspaces S_i.
@@ -225,6 +226,15 @@ enum Target {
     Tau,
 }
 
+/// Tool velocity J q' from the forward pass.
+#[inline(always)]
+fn tool_velocity(model: &Model, data: &mut Data) {
+    let b = model.tool.body;
+    let (w, vo) = (data.v_ang[b], data.v_lin[b]);
+    let vp = vo + w.cross(&data.tool_position);
+    data.tool_velocity = Vector6::new(vp.x, vp.y, vp.z, w.x, w.y, w.z);
+}
+
 /// Tool drift J'q' from the velocity-product accelerations (gravity-free forward pass).
 #[inline(always)]
 fn tool_drift(model: &Model, data: &mut Data) {
@@ -284,6 +294,7 @@ pub fn compute_all_terms(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) {
     gravity_from_composite(model, data, n);
     // Velocity products without gravity: their accelerations give the drift, their forces C q'.
     rnea_forward(model, data, v, None, Vector3::zeros());
+    tool_velocity(model, data);
     tool_drift(model, data);
     rnea_backward(data, n, Target::Bias);
     data.bias += &data.gravity_torque;
@@ -371,6 +382,7 @@ pub fn compute_coriolis_matrix(model: &Model, data: &mut Data, q: &[f64], v: &[f
     world_inertias(model, data);
     composite(data, n);
     rnea_forward(model, data, v, None, Vector3::zeros());
+    tool_velocity(model, data);
     // B_k as 6×6 (rows/cols: angular, linear) and its composite sums.
     let mut acc = nalgebra::Matrix6::zeros();
     for k in (1..=n).rev() {

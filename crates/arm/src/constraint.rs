@@ -1,26 +1,24 @@
-//! Plane contact constraint and the reduced (constrained) dynamics of the paper
-//! (Bartolini, Ferrara, Punta 2000, §4, eq. 14–16; restated in `ALGORITHM.md` §3).
+//! Contact constraints Φ(q) = 0 and their terms: the plane (m = 1, [`Plane`]) and the general
+//! [`Constraint`] of one or two smooth surfaces ([`crate::Surface`]) at the tool point
+//! (Bartolini, Ferrara, Punta 2000, §4, eq. 14; restated in `ALGORITHM.md` §3). The
+//! partition q = [q1; q2] is in [`crate::partition`], the reduced quantities (eq. 15–16) in
+//! [`crate::reduced`].
 //!
-//! Sign convention (ALGORITHM.md §3): `M q'' + C q' + g = τ + Jᵀ λ`, `Φ(q) = n·p_tool(q) − d`
-//! with the unit normal `n` pointing from the surface toward the arm, so λ > 0 is the
-//! normal force (N) while the tool presses onto the surface.
+//! Sign convention (ALGORITHM.md §3): `M q'' + C q' + g = τ + Jᵀ λ`, `Φ_i(q) = φ_i(p_tool(q))`
+//! with φ_i > 0 on the arm's side (for the plane `Φ = n·p_tool − d`, unit normal `n` from the
+//! surface toward the arm), so λ_i > 0 while the tool presses onto surface i. The contact
+//! force on the tool is Σ λ_i ∇φ_i (newtons where |∇φ_i| = 1).
 //!
-//! Partition q = [q1; q2] (q2 = one joint for a plane, m = 1; q1 the other n−1 joints in
-//! model order). With J2 = ∂Φ/∂q2 invertible:
-//!
-//! ```text
-//! q' = H q1',  H = [I; −J2⁻¹ J1],  J H = 0
-//! M* = Hᵀ M H,  Cλ = M H' + C H,  Z = (J M⁻¹ Jᵀ)⁻¹ J M⁻¹,  Z Jᵀ = I
-//! M* q1'' + Hᵀ Cλ q1' + Hᵀ g = Hᵀ τ,   λ = Z (Cλ q1' + g − τ)       (eq. 15)
-//! H⁺ = H (HᵀH)⁻¹                                                   (eq. 16)
-//! ```
-//!
-//! "Rows of q1 / q2" below means rows indexed by [`Partition::q1`] / [`Partition::q2`]
-//! (the matrices are stored in model joint order, not permuted).
+//! m = 2 (a groove, an edge): the tool point on two surfaces at once; their gradients must
+//! be independent at the contact (J of rank 2), which the partition check enforces.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
+use crate::surface::{Surface, SurfacePoint};
 use crate::{Data, Model};
+
+/// Most surfaces a [`Constraint`] can hold (m ≤ 2: a surface, or a groove).
+pub const MAX_CONSTRAINTS: usize = 2;
 
 /// Errors of the constraint layer.
 #[derive(Debug, thiserror::Error)]
@@ -34,20 +32,45 @@ pub enum ConstraintError {
     /// Non-finite plane offset.
     #[error("plane offset must be finite (d = {0})")]
     BadOffset(f64),
+    /// A surface with invalid parameters, or an unparsable surface spec.
+    #[error("bad surface {0}")]
+    BadSurface(String),
+    /// A constraint with no surface or more than [`MAX_CONSTRAINTS`].
+    #[error("a constraint needs 1 to {max} surfaces, got {got}")]
+    BadCount {
+        /// Surfaces given.
+        got: usize,
+        /// [`MAX_CONSTRAINTS`].
+        max: usize,
+    },
     /// The q2 joint is not an actuated joint of the model.
     #[error("unknown joint '{0}' for the partition")]
     UnknownJoint(String),
-    /// |J2| = |∂Φ/∂q2| gets near zero (or changes sign) inside the declared workspace.
+    /// The q2 joints are not m distinct joints of an n-joint model with n > m.
+    #[error("bad partition: {0}")]
+    BadPartition(String),
+    /// |J2| = |∂Φ/∂q2| gets near zero (or changes sign) inside the declared workspace
+    /// (m = 2: the smallest singular value of J2, or the sign of det J2).
     #[error("joint '{joint}' cannot be the constrained coordinate q2: |J2| = {abs_j2:.3e} < {min_abs_j2:.3e} at q = {q:?}")]
     SingularPartition {
-        /// The q2 joint.
+        /// The q2 joint(s), comma-separated.
         joint: String,
-        /// The smallest |J2| found (0 when a sign change was found).
+        /// The smallest |J2| (σ_min(J2) for m = 2) found (0 when a sign change was found).
         abs_j2: f64,
         /// The threshold.
         min_abs_j2: f64,
         /// Where.
         q: Vec<f64>,
+    },
+    /// No choice of q2 keeps J2 well-conditioned over the workspace.
+    #[error("no choice of q2 keeps |J2| ≥ {min_abs_j2:.3e} over the workspace: the best, '{best}', reaches {abs_j2:.3e} (or det J2 changes sign); narrow the workspace or add joints")]
+    NoPartition {
+        /// The best candidate's joints, comma-separated.
+        best: String,
+        /// Its worst σ_min(J2).
+        abs_j2: f64,
+        /// The threshold.
+        min_abs_j2: f64,
     },
     /// Workspace bounds of the wrong length, non-finite or lower > upper.
     #[error("bad workspace box: {0}")]
@@ -113,400 +136,120 @@ impl Plane {
     }
 }
 
-/// The partition q = [q1; q2] (ALGORITHM.md §3): q2 is one joint (m = 1), q1 the rest in model order.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Partition {
-    pub(crate) q2: [usize; 1],
-    pub(crate) q1: Vec<usize>,
-    pub(crate) q2_name: String,
-}
 
-impl Partition {
-    /// Partition with `q2_joint` as the constrained coordinate.
-    pub fn new(model: &Model, q2_joint: &str) -> Result<Partition, ConstraintError> {
-        let i = model
-            .joint_index(q2_joint)
-            .ok_or_else(|| ConstraintError::UnknownJoint(q2_joint.to_string()))?;
-        let q1 = (0..model.nv()).filter(|&j| j != i).collect();
-        Ok(Partition { q2: [i], q1, q2_name: q2_joint.to_string() })
-    }
-
-    /// Model indices of the independent coordinates q1 (n − m).
-    pub fn q1(&self) -> &[usize] {
-        &self.q1
-    }
-
-    /// Model index of the constrained coordinate q2 (m = 1).
-    pub fn q2(&self) -> &[usize] {
-        &self.q2
-    }
-
-    /// Name of the q2 joint.
-    pub fn q2_joint(&self) -> &str {
-        &self.q2_name
-    }
-
-    /// Refuse (naming the joint) if |J2| = |∂Φ/∂q2| falls below `min_abs_j2`, or J2 changes
-    /// sign, anywhere on a sampled grid (corners included) plus pseudo-random samples of the
-    /// workspace box `lower..upper` (joint space, model order). Allocates; call at start-up.
-    pub fn check_workspace(
-        &self,
-        model: &Model,
-        plane: &Plane,
-        lower: &[f64],
-        upper: &[f64],
-        min_abs_j2: f64,
-    ) -> Result<(), ConstraintError> {
-        let n = model.nv();
-        if lower.len() != n || upper.len() != n {
-            return Err(ConstraintError::BadWorkspace(format!(
-                "bounds have {} and {} entries, the model has {n} joints",
-                lower.len(),
-                upper.len()
-            )));
-        }
-        for k in 0..n {
-            if !(lower[k].is_finite() && upper[k].is_finite() && lower[k] <= upper[k]) {
-                return Err(ConstraintError::BadWorkspace(format!(
-                    "joint '{}': [{}, {}] is not a finite interval",
-                    model.joint_names()[k],
-                    lower[k],
-                    upper[k]
-                )));
-            }
-        }
-        let i2 = self.q2[0];
-        let mut data = Data::new(model);
-        let mut q = vec![0.0; n];
-        let mut worst = (f64::INFINITY, q.clone());
-        let mut seen_pos = false;
-        let mut seen_neg = false;
-        let mut sign_change_at: Option<Vec<f64>> = None;
-        let mut eval = |q: &[f64], data: &mut Data| {
-            crate::compute_tool_jacobian(model, data, q);
-            let c = data.tool_jacobian.column(i2);
-            let j2 = plane.normal.x * c[0] + plane.normal.y * c[1] + plane.normal.z * c[2];
-            if j2.abs() < worst.0 || j2.is_nan() {
-                worst = (if j2.is_nan() { 0.0 } else { j2.abs() }, q.to_vec());
-            }
-            if j2 > 0.0 {
-                seen_pos = true;
-            } else if j2 < 0.0 {
-                seen_neg = true;
-            }
-            if seen_pos && seen_neg && sign_change_at.is_none() {
-                sign_change_at = Some(q.to_vec());
-            }
-        };
-        // Regular grid including every corner: k points per joint, k^n ≤ ~4096.
-        let k = ((4096f64).powf(1.0 / n.max(1) as f64).floor() as usize).clamp(2, 9);
-        let total = k.checked_pow(n as u32).unwrap_or(usize::MAX).min(1 << 20);
-        for idx in 0..total {
-            let mut r = idx;
-            for j in 0..n {
-                let t = (r % k) as f64 / (k - 1) as f64;
-                r /= k;
-                q[j] = lower[j] + t * (upper[j] - lower[j]);
-            }
-            eval(&q, &mut data);
-        }
-        // Deterministic pseudo-random samples (xorshift64*).
-        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-        for _ in 0..2048 {
-            for j in 0..n {
-                state ^= state >> 12;
-                state ^= state << 25;
-                state ^= state >> 27;
-                let u = (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
-                q[j] = lower[j] + u * (upper[j] - lower[j]);
-            }
-            eval(&q, &mut data);
-        }
-        if worst.0 < min_abs_j2 {
-            return Err(ConstraintError::SingularPartition {
-                joint: self.q2_name.clone(),
-                abs_j2: worst.0,
-                min_abs_j2,
-                q: worst.1,
-            });
-        }
-        if let Some(q) = sign_change_at {
-            // J2 is continuous and the box connected: a sign change means a zero inside.
-            return Err(ConstraintError::SingularPartition { joint: self.q2_name.clone(), abs_j2: 0.0, min_abs_j2, q });
-        }
-        Ok(())
-    }
-}
-
-/// The reduced quantities of ALGORITHM.md §3 (eq. 15–16) at one state, plus scratch.
+/// Φ(q) = [φ_1(p_tool(q)); …; φ_m(p_tool(q))] = 0: one surface (m = 1) or two at once
+/// (m = 2, a groove), all on the model's tool point.
 #[derive(Debug, Clone)]
-pub struct Reduced {
-    /// H, n×(n−m): rows of q1 = I, row of q2 = −J2⁻¹ J1.
-    pub h: DMatrix<f64>,
-    /// H⁺ = H (HᵀH)⁻¹, n×(n−m) (eq. 16).
-    pub h_pinv: DMatrix<f64>,
-    /// Z = (J M⁻¹ Jᵀ)⁻¹ J M⁻¹, m×n; Z Jᵀ = I.
-    pub z: DMatrix<f64>,
-    /// M* = Hᵀ M H, (n−m)×(n−m).
-    pub m_star: DMatrix<f64>,
-    /// H' q1' (n): zero on q1 rows, −J2⁻¹ J'(q,q')q' on the q2 row.
-    pub hdot_qd1: DVector<f64>,
-    /// Cλ q1' = M H' q1' + C(q,q') q' (n), with q' = the `v` given.
-    pub c_lambda_qd1: DVector<f64>,
-    /// C* q1' = Hᵀ Cλ q1' (n−m).
-    pub c_star_qd1: DVector<f64>,
-    /// g* = Hᵀ g (n−m).
-    pub g_star: DVector<f64>,
-    /// The matrix Cλ = M H' + C H (n×(n−m)), written only by [`compute_c_lambda`]
-    /// (Cλ q1' = [`Reduced::c_lambda_qd1`] for v tangent to the plane).
-    pub c_lambda: DMatrix<f64>,
-    /// H' (n×(n−m)), written only by [`compute_c_lambda`].
-    pub h_dot: DMatrix<f64>,
-    /// q1' = v on the q1 rows (n−m).
-    pub qd1: DVector<f64>,
-    /// J2 = ∂Φ/∂q2 (m = 1).
-    pub j2: f64,
-    /// M⁻¹ Jᵀ (n).
-    pub minv_jt: DVector<f64>,
-    /// J M⁻¹ Jᵀ (m = 1).
-    pub j_minv_jt: f64,
+pub struct Constraint {
+    surfaces: Vec<Surface>,
+}
+
+impl Constraint {
+    /// A constraint of 1 ..= [`MAX_CONSTRAINTS`] surfaces.
+    pub fn new(surfaces: Vec<Surface>) -> Result<Constraint, ConstraintError> {
+        if surfaces.is_empty() || surfaces.len() > MAX_CONSTRAINTS {
+            return Err(ConstraintError::BadCount { got: surfaces.len(), max: MAX_CONSTRAINTS });
+        }
+        Ok(Constraint { surfaces })
+    }
+
+    /// One surface (m = 1).
+    pub fn single(surface: impl Into<Surface>) -> Constraint {
+        Constraint { surfaces: vec![surface.into()] }
+    }
+
+    /// Two surfaces at once (m = 2): the tool runs along their intersection.
+    pub fn groove(a: impl Into<Surface>, b: impl Into<Surface>) -> Constraint {
+        Constraint { surfaces: vec![a.into(), b.into()] }
+    }
+
+    /// Parse `SPEC[;SPEC]` (see [`Surface::parse`]); two specs make a groove.
+    pub fn parse(spec: &str) -> Result<Constraint, ConstraintError> {
+        Constraint::new(spec.split(';').map(|s| Surface::parse(s.trim())).collect::<Result<_, _>>()?)
+    }
+
+    /// Number of scalar constraints m.
+    pub fn m(&self) -> usize {
+        self.surfaces.len()
+    }
+
+    /// The surfaces.
+    pub fn surfaces(&self) -> &[Surface] {
+        &self.surfaces
+    }
+
+    /// Φ, J (m×n), J'q' from `data` after [`crate::compute_all_terms`] (tool pose, Jacobian,
+    /// drift, velocity), for surface i with φ_i, g_i = ∇φ_i, S_i = ∇²φ_i at p = p_tool:
+    ///
+    /// ```text
+    /// Φ_i = φ_i(p),   J_i = g_iᵀ J_p,   J_i' q' = g_i · (J_p' q') + (J_p q')ᵀ S_i (J_p q')
+    /// ```
+    ///
+    /// (J_p the 3×n linear tool Jacobian, J_p' q' the tool drift). Allocation-free; `out`
+    /// sized for another model or m gives NaN.
+    pub fn terms(&self, data: &Data, out: &mut ConstraintTerms) {
+        let m = self.surfaces.len();
+        let n = data.tool_jacobian.ncols();
+        if out.m != m || out.jacobian.ncols() != n {
+            out.phi.fill(f64::NAN);
+            out.jacobian.fill(f64::NAN);
+            out.drift.fill(f64::NAN);
+            return;
+        }
+        let p = data.tool_position;
+        let a = Vector3::new(data.tool_drift[0], data.tool_drift[1], data.tool_drift[2]);
+        let pd = Vector3::new(data.tool_velocity[0], data.tool_velocity[1], data.tool_velocity[2]);
+        for (i, s) in self.surfaces.iter().enumerate() {
+            let SurfacePoint { phi, gradient: g, hessian: h } = s.eval(&p);
+            out.phi[i] = phi;
+            out.gradient[i] = g;
+            out.hessian[i] = h;
+            out.drift[i] = g.dot(&a) + pd.dot(&(h * pd));
+            for (j, col) in data.tool_jacobian.column_iter().enumerate() {
+                out.jacobian[(i, j)] = g.x * col[0] + g.y * col[1] + g.z * col[2];
+            }
+        }
+    }
+}
+
+impl From<Plane> for Constraint {
+    fn from(p: Plane) -> Constraint {
+        Constraint::single(p)
+    }
+}
+
+/// Constraint terms at one state (m = 1 or 2), from [`Constraint::terms`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintTerms {
+    /// Φ_i (m); > 0 on the arm's side.
+    pub phi: DVector<f64>,
+    /// J = ∂Φ/∂q (m×n).
+    pub jacobian: DMatrix<f64>,
+    /// J'(q,q')q' (m).
+    pub drift: DVector<f64>,
+    /// ∇φ_i at the tool point (entries ≥ m unused).
+    pub gradient: [Vector3<f64>; MAX_CONSTRAINTS],
+    /// ∇²φ_i at the tool point (entries ≥ m unused).
+    pub hessian: [Matrix3<f64>; MAX_CONSTRAINTS],
     pub(crate) m: usize,
-    pub(crate) chol: DMatrix<f64>,
-    pub(crate) tmp_nk: DMatrix<f64>,
 }
 
-impl Reduced {
-    /// Workspace for `model` with m constraints (only m = 1 — a plane — is implemented).
-    pub fn new(model: &Model, m: usize) -> Reduced {
-        let n = model.nv();
-        let k = n.saturating_sub(m);
-        Reduced {
-            h: DMatrix::zeros(n, k),
-            h_pinv: DMatrix::zeros(n, k),
-            z: DMatrix::zeros(m, n),
-            m_star: DMatrix::zeros(k, k),
-            hdot_qd1: DVector::zeros(n),
-            c_lambda_qd1: DVector::zeros(n),
-            c_star_qd1: DVector::zeros(k),
-            g_star: DVector::zeros(k),
-            qd1: DVector::zeros(k),
-            c_lambda: DMatrix::zeros(n, k),
-            h_dot: DMatrix::zeros(n, k),
-            j2: 0.0,
-            minv_jt: DVector::zeros(n),
-            j_minv_jt: 0.0,
+impl ConstraintTerms {
+    /// Zeroed terms for `model` and `constraint` (allocates; do it once).
+    pub fn new(model: &Model, constraint: &Constraint) -> ConstraintTerms {
+        let m = constraint.m();
+        ConstraintTerms {
+            phi: DVector::zeros(m),
+            jacobian: DMatrix::zeros(m, model.nv()),
+            drift: DVector::zeros(m),
+            gradient: [Vector3::zeros(); MAX_CONSTRAINTS],
+            hessian: [Matrix3::zeros(); MAX_CONSTRAINTS],
             m,
-            chol: DMatrix::zeros(n, n),
-            tmp_nk: DMatrix::zeros(n, k),
         }
     }
-}
 
-/// Reduced quantities (ALGORITHM.md §3, eq. 15–16) from `data` after
-/// [`crate::compute_all_terms`] at (q, v) and `plane_terms` from [`Plane::terms`] on that data.
-///
-/// `v` must be the velocity given to `compute_all_terms`; q1' = v on the q1 rows. The
-/// velocity terms are evaluated at that `v`: `C(q,v)v = bias − g` and
-/// `H'q1' = [0; −J2⁻¹ J'(q,v)v]` (from d/dt(J q') = 0 on the manifold), so Cλ q1' is exact
-/// when J v = 0 (v tangent to the plane), as it is along a constrained motion.
-///
-/// M⁻¹Jᵀ is obtained by an in-place Cholesky factorisation of M (scratch in `out`).
-/// Allocation-free and never panics: mismatched sizes (or m ≠ 1) give NaN outputs, a
-/// singular J2 gives non-finite H, and a non-positive-definite M gives NaN in Z.
-pub fn compute_reduced(
-    model: &Model,
-    data: &Data,
-    plane_terms: &PlaneTerms,
-    partition: &Partition,
-    v: &[f64],
-    out: &mut Reduced,
-) {
-    let n = model.nv();
-    let k = n.saturating_sub(1);
-    if out.m != 1
-        || out.h.nrows() != n
-        || data.mass_matrix.nrows() != n
-        || plane_terms.jacobian.len() != n
-        || partition.q1.len() != k
-        || v.len() != n
-    {
-        poison(out);
-        return;
-    }
-    let i2 = partition.q2[0];
-    let jac = &plane_terms.jacobian;
-    let j2 = jac[i2];
-    out.j2 = j2;
-    // H = [I; −J2⁻¹ J1] (rows in model order), q1' = v on the q1 rows.
-    out.h.fill(0.0);
-    for (c, &i1) in partition.q1.iter().enumerate() {
-        out.h[(i1, c)] = 1.0;
-        out.h[(i2, c)] = -jac[i1] / j2;
-        out.qd1[c] = v[i1];
-    }
-    // H⁺ = H (HᵀH)⁻¹ with HᵀH = I + u uᵀ (u = the q2 row of H): Sherman–Morrison,
-    // (HᵀH)⁻¹ = I − u uᵀ / (1 + uᵀu).
-    let mut uu = 0.0;
-    for c in 0..k {
-        uu += out.h[(i2, c)] * out.h[(i2, c)];
-    }
-    let s = 1.0 / (1.0 + uu);
-    for r in 0..n {
-        // (H u)_r
-        let mut hu = 0.0;
-        for c in 0..k {
-            hu += out.h[(r, c)] * out.h[(i2, c)];
-        }
-        for c in 0..k {
-            out.h_pinv[(r, c)] = out.h[(r, c)] - hu * out.h[(i2, c)] * s;
-        }
-    }
-    // M H (n×k), M* = Hᵀ M H.
-    let m = &data.mass_matrix;
-    for c in 0..k {
-        for r in 0..n {
-            let mut acc = 0.0;
-            for t in 0..n {
-                acc += m[(r, t)] * out.h[(t, c)];
-            }
-            out.tmp_nk[(r, c)] = acc;
-        }
-    }
-    for a in 0..k {
-        for b in 0..k {
-            let mut acc = 0.0;
-            for t in 0..n {
-                acc += out.h[(t, a)] * out.tmp_nk[(t, b)];
-            }
-            out.m_star[(a, b)] = acc;
-        }
-    }
-    // M⁻¹ Jᵀ by Cholesky (in the scratch), J M⁻¹ Jᵀ, Z = (J M⁻¹ Jᵀ)⁻¹ (M⁻¹ Jᵀ)ᵀ.
-    out.chol.copy_from(m);
-    let pd = cholesky_in_place(&mut out.chol);
-    for r in 0..n {
-        out.minv_jt[r] = jac[r];
-    }
-    if pd {
-        cholesky_solve(&out.chol, &mut out.minv_jt);
-    } else {
-        out.minv_jt.fill(f64::NAN);
-    }
-    out.j_minv_jt = jac.dot(&out.minv_jt);
-    for r in 0..n {
-        out.z[(0, r)] = out.minv_jt[r] / out.j_minv_jt;
-    }
-    // H' q1' = [0; −J2⁻¹ J'(q,q')q'] (from d/dt (J q') = 0 on the manifold), then
-    // Cλ q1' = M H' q1' + C(q,q') q' with C q' = bias − g.
-    out.hdot_qd1.fill(0.0);
-    let hd2 = -plane_terms.drift / j2;
-    out.hdot_qd1[i2] = hd2;
-    for r in 0..n {
-        out.c_lambda_qd1[r] = m[(r, i2)] * hd2 + data.bias[r] - data.gravity_torque[r];
-    }
-    // C* q1' = Hᵀ Cλ q1', g* = Hᵀ g.
-    for c in 0..k {
-        let mut cs = 0.0;
-        let mut gs = 0.0;
-        for t in 0..n {
-            cs += out.h[(t, c)] * out.c_lambda_qd1[t];
-            gs += out.h[(t, c)] * data.gravity_torque[t];
-        }
-        out.c_star_qd1[c] = cs;
-        out.g_star[c] = gs;
-    }
-}
-
-fn poison(out: &mut Reduced) {
-    out.h.fill(f64::NAN);
-    out.h_pinv.fill(f64::NAN);
-    out.z.fill(f64::NAN);
-    out.m_star.fill(f64::NAN);
-    out.hdot_qd1.fill(f64::NAN);
-    out.c_lambda_qd1.fill(f64::NAN);
-    out.c_star_qd1.fill(f64::NAN);
-    out.g_star.fill(f64::NAN);
-    out.qd1.fill(f64::NAN);
-    out.minv_jt.fill(f64::NAN);
-    out.j2 = f64::NAN;
-    out.j_minv_jt = f64::NAN;
-}
-
-/// In-place Cholesky A = L Lᵀ (lower triangle holds L). False if A is not positive definite.
-fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
-    let n = a.nrows();
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if !(d > 0.0) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in (j + 1)..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / d;
-        }
-    }
-    true
-}
-
-/// Solve L Lᵀ x = b in place (L from [`cholesky_in_place`]).
-fn cholesky_solve(l: &DMatrix<f64>, b: &mut DVector<f64>) {
-    let n = l.nrows();
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in (i + 1)..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-}
-
-/// The matrix Cλ = M H' + C(q,q') H (ALGORITHM.md §3, eq. 15) into `out.c_lambda` (and H' into
-/// `out.h_dot`), from `data` after [`crate::compute_all_terms`] **and**
-/// [`crate::compute_coriolis_matrix`] at the same (q, v), and `out` after [`compute_reduced`].
-/// C is the Christoffel-consistent Coriolis matrix; H' has the q2 row
-/// `−d/dt(J2⁻¹J1) = −(J1' − J2⁻¹J1 J2')/J2`, with J' = nᵀ J_tool'(q,v). Allocation-free.
-pub fn compute_c_lambda(data: &Data, plane: &Plane, partition: &Partition, out: &mut Reduced) {
-    let n = out.h.nrows();
-    let k = out.h.ncols();
-    if data.coriolis.nrows() != n || partition.q1.len() != k || out.m != 1 {
-        out.c_lambda.fill(f64::NAN);
-        out.h_dot.fill(f64::NAN);
-        return;
-    }
-    let i2 = partition.q2[0];
-    let nrm = &plane.normal;
-    let jd = |j: usize| {
-        let c = data.tool_jacobian_dot.column(j);
-        nrm.x * c[0] + nrm.y * c[1] + nrm.z * c[2]
-    };
-    let jd2 = jd(i2);
-    out.h_dot.fill(0.0);
-    for (c, &i1) in partition.q1.iter().enumerate() {
-        out.h_dot[(i2, c)] = (-jd(i1) - out.h[(i2, c)] * jd2) / out.j2;
-    }
-    let m = &data.mass_matrix;
-    for c in 0..k {
-        for r in 0..n {
-            let mut acc = m[(r, i2)] * out.h_dot[(i2, c)];
-            for t in 0..n {
-                acc += data.coriolis[(r, t)] * out.h[(t, c)];
-            }
-            out.c_lambda[(r, c)] = acc;
-        }
+    /// Number of constraints m.
+    pub fn m(&self) -> usize {
+        self.m
     }
 }

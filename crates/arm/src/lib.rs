@@ -1,6 +1,12 @@
-//! URDF serial-chain arm model: forward kinematics, tool Jacobian and drift, RNEA, CRBA,
-//! gravity, and (in [`constraint`]) the plane constraint with the reduced quantities of
-//! the paper (Bartolini, Ferrara, Punta 2000, §4; restated in `ALGORITHM.md` §3).
+//! URDF arm model: forward kinematics, tool Jacobian and drift, RNEA, CRBA, gravity, and
+//! (in [`constraint`], [`surface`]) the contact constraints — a plane, or up to two smooth
+//! implicit surfaces — with the reduced quantities of the paper (Bartolini, Ferrara, Punta
+//! 2000, §4; restated in `ALGORITHM.md` §3).
+//!
+//! Real descriptions load as they are ([`Model::from_urdf_file_with`]): the model is the
+//! chain from the root link to the tool frame; joints off that chain (a gripper's fingers,
+//! a camera mount) are locked at a configured position and their links' inertia is lumped
+//! into the chain, as Pinocchio's `buildReducedModel` does.
 //!
 //! Dynamics convention (ALGORITHM.md §3, eq. 14):
 //!
@@ -24,9 +30,14 @@ use std::path::Path;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 pub mod constraint;
-pub use constraint::{
-    compute_c_lambda, compute_reduced, ConstraintError, Partition, Plane, PlaneTerms, Reduced,
-};
+pub mod partition;
+pub mod reduced;
+pub mod surface;
+mod linalg;
+pub use constraint::{Constraint, ConstraintError, ConstraintTerms, Plane, PlaneTerms, MAX_CONSTRAINTS};
+pub use partition::{Partition, PartitionChoice};
+pub use reduced::{compute_c_lambda, compute_c_lambda_terms, compute_reduced, compute_reduced_terms, Reduced};
+pub use surface::{Cylinder, GaussianBump, Height, HeightField, Quadric, Side, SineWave, SmoothSurface, Sphere, Surface, SurfacePoint};
 
 /// Errors while building a [`Model`] from URDF.
 #[derive(Debug, thiserror::Error)]
@@ -63,6 +74,63 @@ pub enum ModelError {
     /// A non-finite number, or a negative mass, in an origin or inertial element.
     #[error("invalid value in {0}")]
     InvalidValue(String),
+    /// A configured locked position that cannot be applied.
+    #[error("cannot lock joint '{joint}': {reason}")]
+    BadLock {
+        /// Joint name as configured.
+        joint: String,
+        /// Why.
+        reason: String,
+    },
+    /// A mimic joint that cannot be honoured (on the chain, following a chain joint, a cycle).
+    #[error("mimic joint '{joint}': {reason}")]
+    Mimic {
+        /// The mimic joint.
+        joint: String,
+        /// Why it is refused.
+        reason: String,
+    },
+}
+
+/// How to cut the model out of a URDF: the tool frame, and the positions at which joints
+/// off the root-to-tool chain are locked.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ModelOptions {
+    /// The link whose origin is the tool point (any link, also one attached by fixed joints).
+    pub tool_frame: String,
+    /// Locked positions (rad or m) of movable joints off the chain, by joint name. Joints
+    /// not listed are locked at 0, except mimic joints, which follow their locked leader
+    /// (`multiplier · leader + offset`). A listed joint must exist, be movable, be off the
+    /// chain and (unless continuous) lie within its URDF limits.
+    pub locked: std::collections::BTreeMap<String, f64>,
+}
+
+impl ModelOptions {
+    /// Options with this tool frame and every off-chain joint at its default lock.
+    pub fn new(tool_frame: impl Into<String>) -> ModelOptions {
+        ModelOptions { tool_frame: tool_frame.into(), locked: Default::default() }
+    }
+
+    /// Lock `joint` (off the chain) at `position`.
+    pub fn lock(mut self, joint: impl Into<String>, position: f64) -> ModelOptions {
+        self.locked.insert(joint.into(), position);
+        self
+    }
+}
+
+/// A movable URDF joint off the root-to-tool chain, made rigid at `position`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LockedJoint {
+    /// Joint name.
+    pub name: String,
+    /// URDF type (revolute, continuous or prismatic).
+    pub joint_type: String,
+    /// Locked position (rad or m).
+    pub position: f64,
+    /// `Some(leader)` when the position was derived from a mimic relation (not configured).
+    pub mimics: Option<String>,
+    /// The link it hangs from.
+    pub parent_link: String,
 }
 
 /// Limits of one actuated joint, as read from the URDF `<limit>` element.
@@ -150,10 +218,17 @@ pub struct LinkId(pub(crate) usize);
 
 /// Kinematic and inertial model of a serial arm (immutable after building).
 ///
-/// Built from URDF: revolute, continuous, prismatic and fixed joints with arbitrary origins
-/// (xyz + rpy) and axes (normalised). Links attached by fixed joints are merged into their
-/// moving parent (inertia and frames). The fixed base is the URDF root link; its inertia
-/// is irrelevant.
+/// Built from URDF: the actuated joints are the revolute, continuous and prismatic joints
+/// on the path from the root link to the tool frame, with arbitrary origins (xyz + rpy) and
+/// axes (normalised). Links attached by fixed joints, and links behind movable joints off
+/// that path (locked, see [`ModelOptions`]), are merged into the moving body they hang from
+/// (inertia and frames). The fixed base is the URDF root link; its inertia is irrelevant.
+///
+/// Joint types: revolute and prismatic as written; continuous = revolute without position
+/// limits (one angle, not Pinocchio's (cos, sin)); `<dynamics>` damping and friction are
+/// read per actuated joint ([`Model::joint_dynamics`], ≥ 0, used by the simulator as
+/// viscous and Coulomb friction); mimic joints are honoured off the chain (locked with their
+/// leader) and refused on it; floating, planar and spherical joints are refused, by name.
 #[derive(Debug, Clone)]
 pub struct Model {
     pub(crate) name: String,
@@ -161,6 +236,8 @@ pub struct Model {
     pub(crate) joint_names: Vec<String>,
     pub(crate) limits: Vec<JointLimits>,
     pub(crate) dynamics: Vec<JointDynamics>,
+    pub(crate) locked: Vec<LockedJoint>,
+    pub(crate) root_link: String,
     pub(crate) link_names: Vec<String>,
     pub(crate) links: Vec<LinkFrame>,
     pub(crate) tool_frame: String,
@@ -170,25 +247,47 @@ pub struct Model {
 
 impl Model {
     /// Build from URDF text. `tool_frame` names the link whose origin is the tool point
-    /// (any link, also one attached by fixed joints).
-    ///
-    /// The movable (revolute, continuous, prismatic) joints must form one chain from the
-    /// root link; fixed joints may appear anywhere (also as side branches), their child
-    /// links are merged into the moving body they hang from. Floating, planar and
-    /// spherical joints are refused.
+    /// (any link, also one attached by fixed joints); joints off the root-to-tool chain are
+    /// locked at 0 (see [`Model::from_urdf_str_with`]).
     pub fn from_urdf_str(xml: &str, tool_frame: &str) -> Result<Model, ModelError> {
+        Model::from_urdf_str_with(xml, &ModelOptions::new(tool_frame))
+    }
+
+    /// Build from URDF text with the tool frame and the locked positions of `opts`.
+    ///
+    /// The actuated joints are the movable joints on the path from the root link to the
+    /// tool link. Every movable joint off that path is locked ([`ModelOptions::locked`]) and
+    /// its child link, like any link attached by a fixed joint, is merged into the moving
+    /// body it hangs from. Errors name the joint: floating, planar and spherical joints
+    /// anywhere, a mimic joint on the chain, a lock that cannot be applied.
+    pub fn from_urdf_str_with(xml: &str, opts: &ModelOptions) -> Result<Model, ModelError> {
         let robot = urdf_rs::read_from_string(xml).map_err(|e| ModelError::Parse(e.to_string()))?;
-        build::build(&robot, tool_frame)
+        build::build(&robot, opts)
     }
 
     /// Read and build from a URDF file (see [`Model::from_urdf_str`]).
     pub fn from_urdf_file(path: impl AsRef<Path>, tool_frame: &str) -> Result<Model, ModelError> {
+        Model::from_urdf_file_with(path, &ModelOptions::new(tool_frame))
+    }
+
+    /// Read and build from a URDF file (see [`Model::from_urdf_str_with`]).
+    pub fn from_urdf_file_with(path: impl AsRef<Path>, opts: &ModelOptions) -> Result<Model, ModelError> {
         let p = path.as_ref();
         let xml = std::fs::read_to_string(p).map_err(|source| ModelError::Io {
             path: p.display().to_string(),
             source,
         })?;
-        Model::from_urdf_str(&xml, tool_frame)
+        Model::from_urdf_str_with(&xml, opts)
+    }
+
+    /// The movable joints off the root-to-tool chain, locked (URDF depth-first order).
+    pub fn locked_joints(&self) -> &[LockedJoint] {
+        &self.locked
+    }
+
+    /// Name of the URDF root link (the fixed base).
+    pub fn root_link(&self) -> &str {
+        &self.root_link
     }
 
     /// Robot name from the URDF.
@@ -316,6 +415,10 @@ pub struct Data {
     /// J'(q,q')·q', same row layout as [`Data::tool_jacobian`]: the classical acceleration of
     /// the tool origin (rows 0..3) and the angular acceleration (rows 3..6) at q'' = 0.
     pub tool_drift: Vector6<f64>,
+    /// Tool velocity J(q)q' (rows as [`Data::tool_jacobian`]: linear velocity of the tool
+    /// origin, then angular velocity), written by [`compute_all_terms`] and
+    /// [`compute_coriolis_matrix`].
+    pub tool_velocity: Vector6<f64>,
     /// Christoffel-consistent Coriolis matrix C(q,q') (n×n, Ṁ − 2C skew-symmetric,
     /// C q' = bias − g), written only by [`compute_coriolis_matrix`].
     pub coriolis: DMatrix<f64>,
@@ -367,6 +470,7 @@ impl Data {
             tool_rotation: Matrix3::identity(),
             tool_jacobian: DMatrix::zeros(6, n),
             tool_drift: Vector6::zeros(),
+            tool_velocity: Vector6::zeros(),
             nv: n,
             rot: vec![Matrix3::identity(); n + 1],
             pos: vec![z3; n + 1],

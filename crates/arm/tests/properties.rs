@@ -204,14 +204,16 @@ fn rejects_bad_urdf() {
     assert_eq!(m.nv(), 2);
     assert_eq!(m.joint_limits()[1].lower, f64::NEG_INFINITY);
     assert!(matches!(err(&ok, "nope"), ModelError::UnknownToolLink(l) if l == "nope"));
-    // Two moving joints on the same parent: a tree, not a chain.
+    // Two moving joints on the same parent: a tree. The chain to the tool keeps j2, the
+    // branch j1 is locked at 0 (tests/urdf_trees.rs covers trees in depth).
     let branch = TWO_LINK.replace(
         "JOINT2",
         r#"<joint name="j2" type="revolute"><parent link="base"/><child link="b"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
     );
-    let e = err(&branch, "b");
-    assert!(matches!(e, ModelError::NotSerialChain(_)), "{e}");
-    assert!(e.to_string().contains("j2"), "{e}");
+    let m = Model::from_urdf_str(&branch, "b").unwrap();
+    assert_eq!(m.joint_names(), ["j2"]);
+    assert_eq!(m.locked_joints().len(), 1);
+    assert_eq!((m.locked_joints()[0].name.as_str(), m.locked_joints()[0].position), ("j1", 0.0));
     // Zero axis.
     let zero = TWO_LINK.replace("JOINT2", r#"<joint name="j2" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#);
     assert!(matches!(err(&zero, "b"), ModelError::BadAxis(j) if j == "j2"));
@@ -226,12 +228,18 @@ fn rejects_bad_urdf() {
         <link name="cam"><inertial><mass value="0.5"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
         <joint name="camj" type="fixed"><parent link="a"/><child link="cam"/><origin xyz="0 0.1 0"/></joint>"#,
     );
+    // As the tool, cam makes j2 an off-chain joint (locked); with tool b, cam is carried by
+    // body a, and j2 does not move it.
     let m = Model::from_urdf_str(&side, "cam").unwrap();
+    assert_eq!(m.joint_names(), ["j1"]);
+    let m = Model::from_urdf_str(&side, "b").unwrap();
     assert_eq!(m.nv(), 2);
     let mut d = Data::new(&m);
-    compute_tool_jacobian(&m, &mut d, &[0.0, 0.0]);
-    // cam hangs from body a: j2 does not move it.
-    assert!(d.tool_jacobian.column(1).amax() == 0.0);
+    let cam = m.link_id("cam").unwrap();
+    forward_kinematics(&m, &mut d, &[0.3, 0.0]);
+    let p0 = link_pose(&m, &d, cam).0;
+    forward_kinematics(&m, &mut d, &[0.3, 1.0]);
+    assert_eq!(link_pose(&m, &d, cam).0, p0);
 }
 
 /// A link split in two by a fixed joint has the same dynamics as the single merged link, and
