@@ -123,3 +123,84 @@ pub fn max_abs(m: &DMatrix<f64>) -> f64 {
 pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5
 }
+
+pub const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/robots/panda/panda.urdf");
+
+/// The 7-DOF Panda with its hand (fingers locked 2 cm open), tool frame panda_hand_tcp.
+pub fn panda() -> arm::Model {
+    arm::Model::from_urdf_file_with(PANDA, &arm::ModelOptions::new("panda_hand_tcp").lock("panda_finger_joint1", 0.02))
+        .expect("config/robots/panda/panda.urdf loads")
+}
+
+/// A Panda state inside its joint limits (fractions t ∈ [0, 1] of each range).
+pub fn panda_q(t: &[f64]) -> Vec<f64> {
+    let m = panda();
+    m.joint_limits().iter().zip(t).map(|(l, t)| l.lower + t * (l.upper - l.lower)).collect()
+}
+
+/// A user-supplied implicit surface (the `Custom` kind): a torus about the z axis through
+/// `c`, tube radius r around a circle of radius big_r, arm outside: φ = √((ρ − R)² + z²) − r.
+#[derive(Debug)]
+pub struct Torus {
+    pub c: Vector3<f64>,
+    pub big_r: f64,
+    pub r: f64,
+}
+
+impl arm::SmoothSurface for Torus {
+    fn eval(&self, p: &Vector3<f64>) -> arm::SurfacePoint {
+        let d = p - self.c;
+        let rho = (d.x * d.x + d.y * d.y).sqrt();
+        let e = Vector3::new(d.x / rho, d.y / rho, 0.0);
+        // w = vector from the tube's centre circle to p.
+        let w = Vector3::new(e.x * (rho - self.big_r), e.y * (rho - self.big_r), d.z);
+        let s = w.norm();
+        let u = w / s;
+        // ∂w/∂p = e eᵀ + (ρ − R)/ρ (I_xy − e eᵀ) + e_z e_zᵀ
+        let ixy = Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0);
+        let ee = e * e.transpose();
+        let dw = ee + (ixy - ee) * ((rho - self.big_r) / rho) + Vector3::z() * Vector3::z().transpose();
+        // ∇φ = dwᵀ u; ∇²φ = dwᵀ (I − u uᵀ) dw / s + Σ_k u_k ∇²w_k.
+        let g = dw.transpose() * u;
+        let mut h = dw.transpose() * (Matrix3::identity() - u * u.transpose()) * dw / s;
+        // ∇²w_k for k = x, y: w_xy = (1 − R/ρ) d_xy; only the (x, y) block is non-zero.
+        let rr = self.big_r;
+        let r3 = rho * rho * rho;
+        for (k, dk) in [(0usize, d.x), (1usize, d.y)] {
+            // ∂²/∂a∂b [(1 − R/ρ) d_k] = R/ρ³ (δ_ka d_b + δ_kb d_a) − 3R d_k d_a d_b/ρ⁵ + R d_k δ_ab/ρ³
+            for a in 0..2 {
+                for b in 0..2 {
+                    let (da, db) = (d[a], d[b]);
+                    let dab = if a == b { 1.0 } else { 0.0 };
+                    let t = rr / r3 * ((if k == a { db } else { 0.0 }) + (if k == b { da } else { 0.0 }) + dk * dab)
+                        - 3.0 * rr * dk * da * db / (r3 * rho * rho);
+                    h[(a, b)] += u[k] * t;
+                }
+            }
+        }
+        arm::SurfacePoint { phi: s - self.r, gradient: g, hessian: h }
+    }
+}
+
+/// One surface of every kind, placed around the Panda's reach (0.3..0.7 m in front, z ≈ 0.1..0.6).
+pub fn every_surface_kind() -> Vec<(&'static str, arm::Surface)> {
+    use arm::*;
+    use std::sync::Arc;
+    vec![
+        ("plane (tilted)", Surface::Plane(Plane::new(Vector3::new(0.2, -0.3, 1.0).normalize(), 0.2).unwrap())),
+        ("sphere", Surface::Sphere(Sphere::new(Vector3::new(0.5, 0.0, 0.0), 0.3, Side::Outside).unwrap())),
+        ("sphere inside", Surface::Sphere(Sphere::new(Vector3::new(0.4, 0.1, 0.5), 0.6, Side::Inside).unwrap())),
+        ("cylinder", Surface::Cylinder(Cylinder::new(Vector3::new(0.5, 0.0, 0.1), Vector3::new(0.1, 1.0, 0.2), 0.15, Side::Outside).unwrap())),
+        ("cylinder inside", Surface::Cylinder(Cylinder::new(Vector3::new(0.3, 0.0, 0.4), Vector3::new(1.0, 0.0, 0.0), 0.8, Side::Inside).unwrap())),
+        (
+            "quadric (saddle)",
+            Surface::Quadric(Quadric::new(Matrix3::new(0.8, 0.3, 0.0, 0.3, -0.5, 0.2, 0.0, 0.2, 0.1), Vector3::new(0.1, 0.0, 1.0), -0.3).unwrap()),
+        ),
+        ("height field (sine)", Surface::HeightField(HeightField::new(Arc::new(SineWave { z0: 0.2, amplitude: 0.03, kx: 9.0, ky: -5.0 })))),
+        (
+            "height field (bump)",
+            Surface::HeightField(HeightField::new(Arc::new(GaussianBump { z0: 0.15, height: 0.08, cx: 0.45, cy: 0.05, sigma: 0.1 }))),
+        ),
+        ("custom (torus)", Surface::Custom(Arc::new(Torus { c: Vector3::new(0.3, 0.0, 0.3), big_r: 0.35, r: 0.1 }))),
+    ]
+}
