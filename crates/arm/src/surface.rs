@@ -82,7 +82,10 @@ impl Sphere {
     /// A sphere; refuses a non-finite centre or a radius that is not finite and > 0.
     pub fn new(center: Vector3<f64>, radius: f64, side: Side) -> Result<Sphere, ConstraintError> {
         if !finite3(&center) || !(radius.is_finite() && radius > 0.0) {
-            return Err(ConstraintError::BadSurface(format!("sphere: centre {center:?} and radius {radius} must be finite, radius > 0")));
+            return Err(ConstraintError::BadSurface(format!(
+                "sphere: centre {:?} and radius {radius} must be finite, radius > 0",
+                center.as_slice()
+            )));
         }
         Ok(Sphere { center, radius, side })
     }
@@ -120,7 +123,9 @@ impl Cylinder {
         let n = axis.norm();
         if !finite3(&point) || !(n.is_finite() && n > 1e-12) || !(radius.is_finite() && radius > 0.0) {
             return Err(ConstraintError::BadSurface(format!(
-                "cylinder: point {point:?}, axis {axis:?}, radius {radius}: need finite values, a non-zero axis, radius > 0"
+                "cylinder: point {:?}, axis {:?}, radius {radius}: need finite values, a non-zero axis, radius > 0",
+                point.as_slice(),
+                axis.as_slice()
             )));
         }
         Ok(Cylinder { point, axis: axis / n, radius, side })
@@ -319,7 +324,10 @@ impl Surface {
             .collect::<Result<_, _>>()?;
         let need = |n: usize| if vals.len() == n { Ok(()) } else { Err(bad(format!("{kind} needs {n} values, got {}", vals.len()))) };
         let v3 = |i: usize| Vector3::new(vals[i], vals[i + 1], vals[i + 2]);
-        let wrap = |e: ConstraintError| bad(e.to_string());
+        let wrap = |e: ConstraintError| match e {
+            ConstraintError::BadSurface(m) => bad(m),
+            other => bad(other.to_string()),
+        };
         Ok(match kind.trim() {
             "plane" => {
                 need(4)?;
