@@ -4,7 +4,13 @@
 //! the reduced quantities. With `--features bench-dynibo` also dynibo 0.5.3's equivalents
 //! on the same URDF, in the same run.
 //!
-//! cargo bench -p arm --bench model [--features bench-dynibo]
+//! The 7-DOF Panda with its hand (config/robots/panda/panda.urdf, fingers locked and lumped):
+//! `compute_all_terms`, `rnea`, `crba`, and the per-step model work of the controller with a
+//! plane, a sphere (m = 1) and a groove (m = 2): surface terms + reduced quantities, and
+//! the Coriolis matrix + Cλ. Compare with Pinocchio's `computeAllTerms` on the same URDF
+//! in the same run (docs/BENCHMARKS.md).
+//!
+//! cargo bench -p arm --bench model [--features bench-dynibo] [-- panda]
 use std::hint::black_box;
 
 use arm::*;
@@ -65,6 +71,84 @@ fn bench_arm(c: &mut Criterion) {
             black_box(r.c_lambda[(0, 0)]);
         })
     });
+    g.finish();
+}
+
+fn bench_panda(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/robots/panda/panda.urdf");
+    let model = Model::from_urdf_file_with(path, &ModelOptions::new("panda_hand_tcp").lock("panda_finger_joint1", 0.02)).unwrap();
+    assert_eq!(model.nv(), 7);
+    // Eight states cycled (like the Pinocchio anchor's 64), inside the joint limits.
+    let states: Vec<([f64; 7], [f64; 7], [f64; 7])> = (0..8)
+        .map(|k| {
+            let mut q = [0.0; 7];
+            let mut v = [0.0; 7];
+            let mut a = [0.0; 7];
+            for i in 0..7 {
+                let l = model.joint_limits()[i];
+                let t = 0.5 + 0.4 * ((k * 7 + i) as f64 * 1.37).sin();
+                q[i] = l.lower + t * (l.upper - l.lower);
+                v[i] = 2.0 * ((k * 3 + i) as f64 * 0.91).cos();
+                a[i] = 5.0 * ((k * 5 + i) as f64 * 0.53).sin();
+            }
+            (q, v, a)
+        })
+        .collect();
+    let mut d = Data::new(&model);
+    let mut g = c.benchmark_group("panda");
+    let mut k = 0usize;
+    let mut next = || {
+        k = (k + 1) & 7;
+        &states[k]
+    };
+    g.bench_function("compute_all_terms", |b| {
+        b.iter(|| {
+            let (q, v, _) = next();
+            compute_all_terms(&model, &mut d, black_box(q), black_box(v));
+            black_box(d.bias[0] + d.tool_drift[0] + d.mass_matrix[(6, 6)]);
+        })
+    });
+    g.bench_function("rnea", |b| {
+        b.iter(|| {
+            let (q, v, a) = next();
+            black_box(rnea(&model, &mut d, black_box(q), black_box(v), black_box(a))[0])
+        })
+    });
+    g.bench_function("crba", |b| {
+        b.iter(|| {
+            let (q, _, _) = next();
+            black_box(crba(&model, &mut d, black_box(q))[(0, 1)])
+        })
+    });
+    let cases = [
+        ("plane", Constraint::parse("plane:0,0,1,0.1").unwrap(), vec!["panda_joint2"]),
+        ("sphere", Constraint::parse("sphere:0.5,0,0,0.3").unwrap(), vec!["panda_joint2"]),
+        ("groove", Constraint::parse("sphere:0.5,0,0,0.3;plane:0,0,1,0.1").unwrap(), vec!["panda_joint2", "panda_joint4"]),
+    ];
+    for (name, con, q2) in &cases {
+        let part = Partition::with_joints(&model, q2).unwrap();
+        let mut t = ConstraintTerms::new(&model, con);
+        let mut r = Reduced::new(&model, con.m());
+        g.bench_function(format!("all_terms+{name}+reduced"), |b| {
+            b.iter(|| {
+                let (q, v, _) = next();
+                compute_all_terms(&model, &mut d, black_box(q), black_box(v));
+                con.terms(&d, &mut t);
+                compute_reduced_terms(&model, &d, &t, &part, v, &mut r);
+                black_box(r.c_lambda_qd1[0] + r.z[(0, 0)]);
+            })
+        });
+        if *name == "groove" {
+            g.bench_function(format!("coriolis_matrix+c_lambda ({name})"), |b| {
+                b.iter(|| {
+                    let (q, v, _) = next();
+                    compute_coriolis_matrix(&model, &mut d, black_box(q), black_box(v));
+                    compute_c_lambda_terms(&d, &t, &part, &mut r);
+                    black_box(r.c_lambda[(0, 0)]);
+                })
+            });
+        }
+    }
     g.finish();
 }
 
@@ -139,5 +223,5 @@ fn bench_dynibo(c: &mut Criterion) {
 #[cfg(not(feature = "bench-dynibo"))]
 fn bench_dynibo(_: &mut Criterion) {}
 
-criterion_group!(benches, bench_arm, bench_dynibo);
+criterion_group!(benches, bench_arm, bench_panda, bench_dynibo);
 criterion_main!(benches);
