@@ -44,7 +44,8 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
     let t = &i.inertia;
     let local = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
     let mass = i.mass.value;
-    if !(mass.is_finite() && mass >= 0.0) || !finite3(&com) || !local.iter().all(|x| x.is_finite()) || !r.iter().all(|x| x.is_finite()) {
+    let finite = mass.is_finite() && finite3(&com) && local.iter().all(|x| x.is_finite()) && r.iter().all(|x| x.is_finite());
+    if !(finite && mass >= 0.0) {
         return Err(ModelError::InvalidValue(format!("inertial of link '{}'", link.name)));
     }
     Ok(Inertia { mass, com, i_com: r * local * r.transpose() })

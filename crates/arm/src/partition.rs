@@ -169,7 +169,8 @@ impl Partition {
         ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
         let (best, sigma) = ranked[0];
         let candidates = ranked.iter().map(|&(i, s)| (names(model, &cands[i]), s)).collect();
-        if !(sigma >= min_sigma) {
+        // NaN never passes.
+        if sigma.is_nan() || sigma < min_sigma {
             return Err(ConstraintError::NoPartition { best: names(model, &cands[best]).join(", "), abs_j2: sigma, min_abs_j2: min_sigma });
         }
         Ok(PartitionChoice { partition: Partition::from_indices(model, cands[best].clone()), worst_sigma: sigma, candidates })

@@ -14,6 +14,8 @@
 //!
 //! "Rows of q1 / q2" below means rows indexed by [`Partition::q1`] / [`Partition::q2`]
 //! (the matrices are stored in model joint order, not permuted).
+// Index loops mirror the matrix formulas (rows/columns of q1, q2 and m ≤ 2 blocks).
+#![allow(clippy::needless_range_loop)]
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::constraint::{ConstraintTerms, Plane, PlaneTerms, MAX_CONSTRAINTS};

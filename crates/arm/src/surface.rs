@@ -81,7 +81,7 @@ pub struct Sphere {
 impl Sphere {
     /// A sphere; refuses a non-finite centre or a radius that is not finite and > 0.
     pub fn new(center: Vector3<f64>, radius: f64, side: Side) -> Result<Sphere, ConstraintError> {
-        if !finite3(&center) || !(radius.is_finite() && radius > 0.0) {
+        if !(finite3(&center) && radius.is_finite() && radius > 0.0) {
             return Err(ConstraintError::BadSurface(format!(
                 "sphere: centre {:?} and radius {radius} must be finite, radius > 0",
                 center.as_slice()
@@ -121,7 +121,7 @@ impl Cylinder {
     /// A cylinder; the axis is normalised (refused if zero or non-finite).
     pub fn new(point: Vector3<f64>, axis: Vector3<f64>, radius: f64, side: Side) -> Result<Cylinder, ConstraintError> {
         let n = axis.norm();
-        if !finite3(&point) || !(n.is_finite() && n > 1e-12) || !(radius.is_finite() && radius > 0.0) {
+        if !(finite3(&point) && n.is_finite() && n > 1e-12 && radius.is_finite() && radius > 0.0) {
             return Err(ConstraintError::BadSurface(format!(
                 "cylinder: point {:?}, axis {:?}, radius {radius}: need finite values, a non-zero axis, radius > 0",
                 point.as_slice(),
