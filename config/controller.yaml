@@ -15,14 +15,8 @@ hybrid_smc_controller:
     law: second_order               # Algorithm 1 on s1
     start: measured_effort         # from the simulator's holding torque (sim preload)
     q2_joint: shoulder              # J2 ≈ -0.5 m over the task
-    gains:                          # c, wm, alpha, beta, k2: also settable at run time (ros2 param set)
-      c: [8.0, 8.0, 8.0]            # s1 = e1' + c e1, q1 = [base_yaw, elbow, wrist_pitch]
-      wm: [60.0, 30.0, 5.0]         # N·m/s
-      alpha: [1.5, 1.5, 1.5]
-      beta: [0.5, 0.5, 0.5]
-      noise_guard: [0.0, 0.0, 0.0]
-      k2: 30.0                      # N·m/s
-      sign_j2: -1.0
+    # gains: the parameter table's defaults (the paper arm's; --print-params lists them
+    # with their ranges; c, wm, alpha, beta, k2 are also settable at run time)
     limits:                         # force_*, workspace, ramp_*, force_rate_max, speed_max, ramp_policy: run-time settable
       tau_max: [80.0, 120.0, 60.0, 15.0]            # URDF effort limits, N·m
       tau_rate_max: [10000.0, 10000.0, 10000.0, 10000.0]  # N·m/s

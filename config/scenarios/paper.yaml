@@ -1,66 +1,46 @@
 # The paper's experiment (Bartolini, Ferrara, Punta 2000, §5): a 4-DOF arm whose tip is
 # held on a horizontal plane, uncertain-J mode (only sign(J2) known), second-order
 # sliding mode on s1, first-order sliding mode on s2 through v2 = τ2'.
-# The paper gives no numbers; the choices below are stated with their reasons.
+# The paper gives no numbers; the choices are stated with their reasons. The sections
+# are the two nodes' own parameters (`hybrid-smc controller --print-params`, `hybrid-smc
+# sim --print-params`): what is not set here is the parameter table's default — the
+# gains (c, WM, α, β, K2; why those values: the doc of crates/control/src/params.rs).
 description: >
   4-DOF arm (config/arm4dof.urdf), tool tip on the table z = 0.05 m. Starts at rest on
-  the plane at (0.55, 0, pitch 1.0 rad) holding gravity (λ(0) = 0), then moves the tip
-  to (0.50, 0.10) at pitch 1.0 while pressing λd = 10 N. The plant is 1.2× heavier than
+  the plane at (0.55, 0, pitch 1.0 rad) pressing 10 N, then moves the tip to
+  (0.53, 0.03) at pitch 1.0 while pressing λd = 10 N. The plant is 1.2× heavier than
   the controller's model, has viscous + Coulomb joint friction and noisy sensors.
-urdf: ../arm4dof.urdf
-tool_frame: tool0
-gravity: [0.0, 0.0, -9.81]
-plane:
-  normal: [0.0, 0.0, 1.0]   # from the table toward the arm
-  offset: 0.05              # table top at z = 0.05 m (as in the MuJoCo reference runs)
-initial:
-  # elbow-up posture, tool pitched 1.0 rad into the table; q ≈ [0, -0.53, 1.65, -0.13]
-  tool: {x: 0.55, y: 0.0, pitch: 1.0}
-  seed: [0.0, -0.5, 1.6, -0.1]
-  # Without a preload a plant lighter than the model (0.8×) lifts off at t = 0 under the
-  # nominal gravity-holding torque; 10 N keeps contact for plant masses 0.8×..1.3×.
-  preload_n: 10.0
 duration_s: 3.0
 controller:
-  joint_names: [base_yaw, shoulder, elbow, wrist_pitch]
-  # q2 = shoulder: J2 = ∂z_tool/∂q_shoulder = -(horizontal shoulder→tool distance)
-  # ≈ -0.5 m over the whole task, far from 0 and of constant sign (sign_j2 = -1).
-  q2_joint: shoulder
-  sign_j2: -1.0
+  urdf: ../arm4dof.urdf
+  tool_frame: tool0
+  plane: {normal: [0.0, 0.0, 1.0], offset: 0.05}   # table top z = 0.05 m, normal toward the arm
   mode: uncertain_j
   law: second_order
-  period_s: 0.001
-  # s1 = e1' + c e1 for q1 = [base_yaw, elbow, wrist_pitch]
-  c: [8.0, 8.0, 8.0]
-  # Per-component amplitudes (N·m/s): the light distal joint needs a much smaller WM
-  # (its M*⁻¹ entry is ~2 orders larger). Base yaw needs WM·d above the reference jerk
-  # plus c·(reference acceleration) during the 0.3 s ramp; WM = 20 there limit-cycled.
-  # Sum α·WM + K2 bounds the steady-state total variation of τ (≈150 N·m/s per s).
-  wm: [60.0, 30.0, 5.0]
-  alpha: [1.5, 1.5, 1.5]
-  beta: [0.5, 0.5, 0.5]
-  noise_guard: [0.0, 0.0, 0.0]
-  k2: 30.0                  # N·m/s on the shoulder: |λ'| ≈ K2/|J2| ≈ 57 N/s
-  tau_max: [80.0, 120.0, 60.0, 15.0]          # URDF effort limits
-  # actuator slew limits; the 2-SMC law never approaches them (|τ'| ≤ α·WM ≤ 90 N·m/s);
-  # they are high so that the first-order baseline is not silently smoothed by them
-  tau_rate_max: [10000.0, 10000.0, 10000.0, 10000.0]
-  start: measured_effort    # from the holding torque (see initial.preload_n)
-  first_order_gain: [5.0, 5.0, 0.5]
-  super_twisting: {k1: [3.0, 3.0, 0.3], k2: [20.0, 20.0, 2.0]}
-  # observer variant (law: second_order_observer): P = diag(1, 1, 0) makes the heavy
-  # channels' (P + B11)·diag(WM) dominant; measured slower and ~10x less accurate than
-  # the direct law at T = 1 ms (ALGORITHM.md §5), hence not the default.
-  observer: {p: [1.0, 1.0, 0.0], gamma: [5.0, 5.0, 0.5], cz: [10.0, 10.0, 10.0]}
-setpoint:
-  lambda_d: 10.0
-  ramp_time: 0.3             # quintic ramp of q1d and λd (λd from the measured λ)
-  target:
-    tool: {x: 0.53, y: 0.03, pitch: 1.0}
+  rate_hz: 1000.0
+  start: measured_effort          # from the simulator's holding torque (sim.preload)
+  limits:
+    tau_max: [80.0, 120.0, 60.0, 15.0]   # the URDF effort limits
+  setpoint:
+    force: 10.0
+    ramp_time: 0.3                # quintic ramp of q1d and λd (λd from the measured λ)
+    initial_tool: [0.53, 0.03, 1.0]
+    keep_pitch: false
+    pitch: 1.0
 sim:
+  urdf: ../arm4dof.urdf
+  tool_frame: tool0
+  plane: {normal: [0.0, 0.0, 1.0], offset: 0.05}
+  # elbow-up posture, tool pitched 1.0 rad into the table; q ≈ [0, -0.53, 1.65, -0.13]
+  q0: [0.0, -0.5, 1.6, -0.1]
+  initial_tool: [0.55, 0.0, 1.0]
+  # Without a preload a plant lighter than the model (0.8×) lifts off at t = 0 under the
+  # nominal gravity-holding torque; 10 N keeps contact for plant masses 0.8×..1.3×.
+  preload: 10.0
   dt: 0.0001
-  integrator: {type: rk4}
-  contact: {type: unilateral, landing_tolerance_m: 1.0e-6}
+  integrator: rk4
+  contact: unilateral
+  landing_tolerance: 1.0e-6
   plant:
     mass_scale: 1.2
     inertia_scale: 1.2

@@ -1,7 +1,7 @@
 //! URDF → [`Model`]: chain extraction, fixed-joint merging, validation.
 use std::collections::HashMap;
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use urdf_rs::{JointType, Robot};
 
 use crate::{Body, Inertia, JointDynamics, JointKind, JointLimits, LinkFrame, Model, ModelError};
@@ -12,7 +12,7 @@ fn vec3(v: &urdf_rs::Vec3) -> Vector3<f64> {
 
 /// URDF rpy: R = Rz(yaw) · Ry(pitch) · Rx(roll) (fixed-axis roll, pitch, yaw).
 fn rpy(v: &urdf_rs::Vec3) -> Matrix3<f64> {
-    *Rotation3::from_euler_angles(v[0], v[1], v[2]).matrix()
+    crate::rpy_matrix([v[0], v[1], v[2]])
 }
 
 fn finite3(v: &Vector3<f64>) -> bool {

@@ -24,9 +24,23 @@ use std::path::Path;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 pub mod constraint;
+pub mod hold;
+pub mod ik;
+pub use hold::{hold_torque, HoldGains};
 pub use constraint::{
     compute_c_lambda, compute_reduced, ConstraintError, Partition, Plane, PlaneTerms, Reduced,
 };
+
+/// Largest number of actuated joints of the fixed-capacity, allocation-free hot paths
+/// (controller step, supervisor, messages): the one joint-count limit of the project.
+pub const MAX_DOF: usize = 8;
+
+/// URDF roll-pitch-yaw (rad) as a rotation matrix: `R = Rz(yaw) · Ry(pitch) · Rx(roll)`
+/// (fixed-axis roll, then pitch, then yaw), the convention of URDF `<origin rpy>` and of
+/// the F/T sensor mounting `tool_R_sensor`.
+pub fn rpy_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
+    *nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).matrix()
+}
 
 /// Errors while building a [`Model`] from URDF.
 #[derive(Debug, thiserror::Error)]

@@ -6,8 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-mod model;
-mod simulate;
+use hybrid_smc::{demo, model, simulate};
 
 #[derive(Parser)]
 #[command(name = "hybrid-smc", version, about = "Second-order sliding-mode hybrid force/position control of constrained manipulators")]
@@ -47,11 +46,7 @@ enum Cmd {
         args: Vec<String>,
     },
     /// Start sim and controller as two processes over DDS and report convergence.
-    #[command(disable_help_flag = true)]
-    Demo {
-        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-        args: Vec<String>,
-    },
+    Demo(demo::DemoArgs),
 }
 
 fn main() -> ExitCode {
@@ -61,7 +56,7 @@ fn main() -> ExitCode {
         Cmd::Simulate(a) => simulate::run(a),
         Cmd::Controller { args } => node::controller_main(args),
         Cmd::Sim { args } => node::sim_main(args),
-        Cmd::Demo { args } => node::demo_main(args),
+        Cmd::Demo(a) => demo::demo_main(a),
         Cmd::Call { args } => node::call_main(args),
         Cmd::Param { args } => node::param_main(args),
     }

@@ -1,10 +1,14 @@
-//! `hybrid-smc simulate`: the closed loop in one process (no DDS).
+//! `hybrid-smc simulate`: the closed loop in one process (no DDS), with the deployed
+//! tick.
 //!
-//! The simulator (crate `sim`) runs the constrained DAE with a plant that differs from the
-//! controller's nominal model (mass scale, friction, sensor noise); the controller (crate
-//! `hybrid`) runs at a fixed period T with a zero-order hold: at t_k it reads the sensors
-//! (λ produced by the torque held over the previous period), computes τ_k, and the
-//! simulator advances T with τ_k held (sim dt finer, default 0.1 ms).
+//! The plant is the simulator node's (`node::sim_node::build_plant`: the constrained
+//! DAE with a plant that differs from the controller's nominal model — mass scale,
+//! friction, sensor noise); the controller is the controller node's tick
+//! (`control::Pipeline`: λ from the wrench, safety supervisor, law, limits, ramp
+//! backstop, first start) at a fixed period T with a zero-order hold: at t_k it reads
+//! the sensors (λ produced by the torque held over the previous period), computes τ_k,
+//! and the simulator advances T with τ_k held (sim dt finer, default 0.1 ms). So the
+//! numbers it reports are the deployed controller's ([`session`]).
 //!
 //! Writes DIR/summary.json, DIR/trace.csv (every control period) and PNG figures.
 use std::io::Write;
@@ -12,19 +16,20 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{anyhow, bail, Context, Result};
-use nalgebra::Vector3;
+use anyhow::{bail, Context, Result};
 
-use arm::{Model, Plane};
-use hybrid::{Controller, Law, Measurement, Mode};
+use arm::Model;
+use hybrid::{Law, Mode};
 
-mod metrics;
+pub mod metrics;
 mod plot;
 mod png;
-mod scenario;
+pub mod scenario;
+pub mod session;
 
 use metrics::{Row, RunInfo};
 use scenario::Scenario;
+use session::Session;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -34,31 +39,38 @@ pub struct Args {
     /// Output directory (created).
     #[arg(long)]
     pub out: PathBuf,
-    /// Position law: second-order (Algorithm 1 on s1), second-order-observer, first-order,
-    /// super-twisting. Default: the scenario's.
-    #[arg(long)]
-    pub controller: Option<String>,
-    /// known-j or uncertain-j. Default: the scenario's.
-    #[arg(long)]
-    pub mode: Option<String>,
-    /// Control period T in milliseconds.
+    /// Position law (controller parameter `law`): second-order, second-order-observer,
+    /// first-order, super-twisting. Default: the scenario's.
+    #[arg(long, value_parser = |s: &str| s.parse::<Law>())]
+    pub controller: Option<Law>,
+    /// Controller parameter `mode`: known-j or uncertain-j. Default: the scenario's.
+    #[arg(long, value_parser = |s: &str| s.parse::<Mode>())]
+    pub mode: Option<Mode>,
+    /// Control period T in milliseconds (controller parameter `rate_hz` = 1000/T).
     #[arg(long)]
     pub period_ms: Option<f64>,
-    /// λd in newtons.
+    /// λd in newtons (controller parameter `setpoint.force`).
     #[arg(long)]
     pub force: Option<f64>,
-    /// Plant mass (and inertia) scale relative to the controller's nominal model.
+    /// Plant mass (and inertia) scale relative to the controller's nominal model (sim
+    /// parameters `plant.mass_scale`, `plant.inertia_scale`).
     #[arg(long)]
     pub plant_mass_scale: Option<f64>,
     /// Simulated duration (s).
     #[arg(long)]
     pub duration_s: Option<f64>,
-    /// Sensor-noise seed.
+    /// Sensor-noise seed (sim parameter `seed`).
     #[arg(long)]
     pub seed: Option<u64>,
     /// Multiply every sensor-noise standard deviation by this (0 = ideal sensors).
     #[arg(long)]
     pub noise_scale: Option<f64>,
+    /// Any controller parameter, `name:=value` (repeatable), as `-p` of the controller node.
+    #[arg(short = 'c', long = "controller-param", value_name = "NAME:=VALUE")]
+    pub controller_param: Vec<String>,
+    /// Any simulator parameter, `name:=value` (repeatable), as `-p` of the sim node.
+    #[arg(short = 's', long = "sim-param", value_name = "NAME:=VALUE")]
+    pub sim_param: Vec<String>,
     /// Skip the PNG figures.
     #[arg(long)]
     pub no_figures: bool,
@@ -81,207 +93,137 @@ pub fn run(a: Args) -> ExitCode {
     }
 }
 
-fn parse_law(s: &str, cur: Law) -> Result<Law> {
-    Ok(match s {
-        "second-order" => Law::SecondOrder,
-        "second-order-observer" | "observer" => Law::SecondOrderObserver,
-        "first-order" => match cur {
-            Law::FirstOrder { boundary_layer } => Law::FirstOrder { boundary_layer },
-            _ => Law::FirstOrder { boundary_layer: 0.0 },
-        },
-        "super-twisting" => Law::SuperTwisting,
-        _ => bail!("--controller must be second-order, second-order-observer, first-order or super-twisting (got `{s}`)"),
-    })
-}
-
-fn run_inner(a: &Args) -> Result<bool> {
-    let wall = Instant::now();
-    let (mut sc, urdf) = Scenario::load(&a.scenario)?;
-    // ---- overrides
-    if let Some(c) = &a.controller {
-        sc.controller.law = parse_law(c, sc.controller.law)?;
+/// The scenario with the command line's overrides applied (each a parameter of one of
+/// the two nodes).
+pub fn scenario_with(a: &Args) -> Result<Scenario> {
+    let mut sc = Scenario::load(&a.scenario)?;
+    let pos = |x: f64, what: &str| -> Result<f64> {
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            bail!("{what} must be > 0")
+        }
+    };
+    if let Some(l) = a.controller {
+        sc.set(false, "law", l.name(), "--controller")?;
     }
-    if let Some(m) = &a.mode {
-        sc.controller.mode = match m.as_str() {
-            "known-j" => Mode::KnownJ,
-            "uncertain-j" => Mode::UncertainJ,
-            _ => bail!("--mode must be known-j or uncertain-j"),
-        };
+    if let Some(m) = a.mode {
+        sc.set(false, "mode", m.name(), "--mode")?;
     }
     if let Some(t) = a.period_ms {
-        if !(t.is_finite() && t > 0.0) {
-            bail!("--period-ms must be > 0");
-        }
-        sc.controller.period_s = t * 1e-3;
+        sc.set(false, "rate_hz", &format!("{:?}", 1e3 / pos(t, "--period-ms")?), "--period-ms")?;
     }
     if let Some(f) = a.force {
         if !(f.is_finite() && f >= 0.0) {
             bail!("--force must be >= 0");
         }
-        sc.setpoint.lambda_d = f;
+        sc.set(false, "setpoint.force", &format!("{f:?}"), "--force")?;
     }
     if let Some(s) = a.plant_mass_scale {
-        if !(s.is_finite() && s > 0.0) {
-            bail!("--plant-mass-scale must be > 0");
-        }
-        sc.sim.plant.mass_scale = s;
-        sc.sim.plant.inertia_scale = s;
+        let s = pos(s, "--plant-mass-scale")?;
+        sc.set(true, "plant.mass_scale", &format!("{s:?}"), "--plant-mass-scale")?;
+        sc.set(true, "plant.inertia_scale", &format!("{s:?}"), "--plant-mass-scale")?;
     }
     if let Some(d) = a.duration_s {
-        if !(d.is_finite() && d > 0.0) {
-            bail!("--duration-s must be > 0");
-        }
-        sc.duration_s = d;
+        sc.duration_s = pos(d, "--duration-s")?;
     }
     if let Some(s) = a.seed {
-        sc.sim.seed = s;
+        sc.set(true, "seed", &s.to_string(), "--seed")?;
     }
     if let Some(k) = a.noise_scale {
-        let s = &mut sc.sim.sensors;
-        s.q_noise_std *= k;
-        s.v_noise_std *= k;
-        s.force_noise_std *= k;
-        s.torque_noise_std *= k;
+        if !(k.is_finite() && k >= 0.0) {
+            bail!("--noise-scale must be >= 0");
+        }
+        for name in ["sensors.q_noise_std", "sensors.v_noise_std", "sensors.force_noise_std"] {
+            let cur = match sc.sim.get(name) {
+                Some(params::Value::Double(x)) => *x,
+                _ => 0.0,
+            };
+            sc.set(true, name, &format!("{:?}", cur * k), "--noise-scale")?;
+        }
     }
-    let period = sc.controller.period_s;
-    // the simulator step must divide the control period
-    let sub = (period / sc.sim.dt - 1e-9).ceil().max(1.0);
-    sc.sim.dt = period / sub;
-    let sub = sub as u64;
+    for (sim, list, flag) in [(false, &a.controller_param, "-c"), (true, &a.sim_param, "-s")] {
+        for kv in list {
+            let Some((k, v)) = kv.split_once(":=") else { bail!("{flag} expects name:=value, got '{kv}'") };
+            sc.set(sim, k, v, flag)?;
+        }
+    }
+    Ok(sc)
+}
 
-    // ---- model, plane, simulator
-    let g = Vector3::new(sc.gravity[0], sc.gravity[1], sc.gravity[2]);
-    let model = Model::from_urdf_file(&urdf, &sc.tool_frame)
-        .with_context(|| format!("loading URDF {}", urdf.display()))?
-        .with_gravity(g);
-    let plane = Plane::new(Vector3::new(sc.plane.normal[0], sc.plane.normal[1], sc.plane.normal[2]), sc.plane.offset)
-        .map_err(|e| anyhow!("plane: {e}"))?;
-    let n = model.nv();
-    let q0 = initial_q(&sc, &model, &plane)?;
-    let mut simu = sim::Simulator::new(&model, plane, sc.sim.clone()).map_err(|e| anyhow!("simulator: {e}"))?;
-    simu.reset(&q0, &vec![0.0; n]).map_err(|e| anyhow!("simulator reset: {e}"))?;
-
-    let cfg = sc.controller.clone();
-    let q2 = cfg.q2_index().ok_or_else(|| anyhow!("controller.q2_joint not in joint_names"))?;
-    let q1_idx: Vec<usize> = (0..n).filter(|&j| j != q2).collect();
-    let c = cfg.c.clone();
-    let law_name = cfg.law.name().to_string();
-    let mode_name = match cfg.mode {
-        Mode::KnownJ => "known-j",
-        Mode::UncertainJ => "uncertain-j",
-    };
-    let mut ctrl = Controller::new(cfg.clone(), Some(model.clone()), plane).map_err(|e| anyhow!("controller: {e}"))?;
-    let sp = sc.setpoint.to_setpoint()?;
-
+fn run_inner(a: &Args) -> Result<bool> {
+    let wall = Instant::now();
+    let sc = scenario_with(a)?;
+    let mut s = Session::new(&sc)?;
+    let p = s.cfg.params.clone();
+    let (period, n) = (s.period, s.plant.model.nv());
+    let model = s.plant.model.clone();
+    let q1_idx: Vec<usize> = (0..n).filter(|&j| j != s.pipe.model().q2).collect();
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     if !a.quiet {
         eprintln!(
-            "simulate: {} | law {law_name} | mode {mode_name} | T = {} ms | sim dt = {:.4} ms | λd = {} N | plant mass ×{} | {} s",
-            a.scenario.display(),
-            period * 1e3,
-            sc.sim.dt * 1e3,
-            sc.setpoint.lambda_d,
-            sc.sim.plant.mass_scale,
-            sc.duration_s
+            "simulate: {} | law {} | mode {} | T = {} ms | sim dt = {:.4} ms | λd = {} N | plant mass ×{} | {} s",
+            a.scenario.display(), p.law, p.mode, period * 1e3, s.plant.simu.config().dt * 1e3, p.sp_force, s.plant.p.mass_scale, sc.duration_s
         );
-        let rep = ctrl.gain_report();
+        let rep = s.pipe.law().gain_report();
         eprintln!("gains: {} ({})", rep.title, if rep.certified() { "certified" } else { "not certified" });
     }
 
     // ---- loop
     let steps = (sc.duration_s / period).round() as usize;
-    let mut meas = sim::Measurement::new(n);
-    let mut tau = vec![0.0; n];
     let mut rows: Vec<Row> = Vec::with_capacity(steps + 1);
-    let nrm = plane.normal;
-    let lambda_of = |m: &sim::Measurement| -> f64 {
-        let r = &m.frame_rotation;
-        let f = &m.force;
-        let w = [
-            r[0][0] * f[0] + r[0][1] * f[1] + r[0][2] * f[2],
-            r[1][0] * f[0] + r[1][1] * f[1] + r[1][2] * f[2],
-            r[2][0] * f[0] + r[2][1] * f[1] + r[2][2] * f[2],
-        ];
-        nrm.x * w[0] + nrm.y * w[1] + nrm.z * w[2]
-    };
-    // optional holding phase (one period) with the nominal gravity + preload torque
-    let mut effort = vec![0.0; n];
-    {
-        let mut data = arm::Data::new(&model);
-        arm::compute_gravity(&model, &mut data, &q0);
-        effort.copy_from_slice(data.gravity_torque.as_slice());
-        if sc.initial.preload_n > 0.0 {
-            arm::compute_tool_jacobian(&model, &mut data, &q0);
-            let j = &data.tool_jacobian;
-            for (c, e) in effort.iter_mut().enumerate() {
-                *e -= (nrm.x * j[(0, c)] + nrm.y * j[(1, c)] + nrm.z * j[(2, c)]) * sc.initial.preload_n;
-            }
-        }
-    }
-    let t_offset = if sc.initial.preload_n > 0.0 {
-        simu.advance(&effort, sub as f64 * sc.sim.dt).map_err(|e| anyhow!("holding phase: {e}"))?;
-        period
-    } else {
-        0.0
-    };
-    simu.measure(&mut meas);
-    let m0 = Measurement { t: meas.t, q: &meas.q, v: &meas.v, lambda: lambda_of(&meas), effort: Some(&effort) };
-    ctrl.start(&m0).map_err(|e| anyhow!("controller start: {e}"))?;
-    tau.copy_from_slice(&ctrl.diagnostics().tau[..n]);
+    let t_offset = s.plant.simu.time();
     let mut rejections = 0u64;
+    let mut not_running = 0u64;
     let mut next_report = 0.1;
+    let mut prev_tau = s.tau.clone();
     for k in 0..=steps {
         let t = t_offset + k as f64 * period;
-        simu.measure(&mut meas);
-        let lam_meas = lambda_of(&meas);
-        let hm = Measurement { t: meas.t, q: &meas.q, v: &meas.v, lambda: lam_meas, effort: None };
-        if ctrl.step(&hm, &sp, &mut tau).is_err() {
-            rejections += 1; // hold the previous torque
+        let tick = s.tick();
+        s.pipe.events().drain(|e| {
+            if let control::Event::LawRefused(_) = e {
+                rejections += 1;
+            }
+        });
+        if tick.out.decision.state != safety::State::Running {
+            not_running += 1;
         }
-        let d = ctrl.diagnostics();
-        let (qt, vt) = (simu.q(), simu.v());
-        let mut s1 = Vec::with_capacity(n - 1);
-        for (i, &j) in q1_idx.iter().enumerate() {
-            s1.push((vt[j] - d.q1d_dot[i]) + c[i] * (qt[j] - d.q1d[i]));
-        }
-        let (res_p, _) = simu.residuals();
+        let d = *s.pipe.law().diagnostics();
+        let (qt, vt) = (s.plant.simu.q(), s.plant.simu.v());
+        let s1: Vec<f64> = q1_idx.iter().enumerate().map(|(i, &j)| (vt[j] - d.q1d_dot[i]) + p.c[i.min(p.c.len() - 1)] * (qt[j] - d.q1d[i])).collect();
+        let (res_p, _) = s.plant.simu.residuals();
+        let tau_dot: Vec<f64> = s.tau.iter().zip(&prev_tau).map(|(a, b)| (a - b) / period).collect();
+        prev_tau.copy_from_slice(&s.tau);
         let row = Row {
             t,
             s1,
             s1_meas: d.s1[..n - 1].to_vec(),
-            lambda: simu.lambda(),
-            lambda_meas: lam_meas,
+            lambda: s.plant.simu.lambda(),
+            lambda_meas: s.pipe.lambda(),
             lambda_d: d.lambda_d,
             q: qt.to_vec(),
             qd: vt.to_vec(),
             q1d: d.q1d[..n - 1].to_vec(),
-            tau: tau.clone(),
-            tau_dot: d.tau_dot[..n].to_vec(),
+            tau: s.tau.clone(),
+            tau_dot,
             sliding: d.phase == hybrid::Phase::Sliding,
-            residual: if simu.in_contact() { res_p } else { 0.0 },
-            tool: simu.tool_position(),
+            residual: if s.plant.simu.in_contact() { res_p } else { 0.0 },
+            tool: s.plant.simu.tool_position(),
         };
         let bad = !row.tau.iter().all(|x| x.is_finite());
         if !a.quiet && t >= next_report * sc.duration_s - 1e-12 {
             let s1max = row.s1.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             eprintln!(
-                "  t = {:6.3} s  ({:3.0} %)  max|s1| = {:.2e}  λ = {:7.3} N  λd = {:6.2} N",
-                t,
-                100.0 * t / sc.duration_s,
-                s1max,
-                row.lambda,
-                row.lambda_d
+                "  t = {:6.3} s  ({:3.0} %)  max|s1| = {:.2e}  λ = {:7.3} N  λd = {:6.2} N  {}",
+                t, 100.0 * t / sc.duration_s, s1max, row.lambda, row.lambda_d, tick.out.decision.state.name()
             );
             next_report += 0.1;
         }
         rows.push(row);
-        if bad {
+        if bad || k == steps {
             break;
         }
-        if k == steps {
-            break;
-        }
-        if let Err(e) = simu.advance(&tau, sub as f64 * sc.sim.dt) {
+        if let Err(e) = s.advance() {
             eprintln!("simulator stopped at t = {t:.4} s: {e}");
             break;
         }
@@ -290,26 +232,25 @@ fn run_inner(a: &Args) -> Result<bool> {
     let summary = metrics::summarize(
         &rows,
         RunInfo {
-            controller: law_name.clone(),
-            mode: mode_name.into(),
+            controller: p.law.name().to_string(),
+            mode: p.mode.name().to_string(),
             period_s: period,
             duration_s: sc.duration_s,
-            lambda_d_n: sc.setpoint.lambda_d,
-            plant_mass_scale: sc.sim.plant.mass_scale,
-            seed: sc.sim.seed,
-            contact_threshold_n: cfg.contact_threshold_n,
+            lambda_d_n: p.sp_force,
+            plant_mass_scale: s.plant.p.mass_scale,
+            seed: s.plant.p.seed as u64,
+            contact_threshold_n: p.contact_threshold,
             rejections,
+            periods_not_running: not_running,
             wall_time_s: wall.elapsed().as_secs_f64(),
         },
     );
     let mut js = serde_json::to_value(&summary)?;
     if let Some(o) = js.as_object_mut() {
-        let rep = ctrl.gain_report();
-        o.insert(
-            "gain_report".into(),
-            serde_json::json!({ "title": rep.title, "certified": rep.certified(), "text": format!("{rep}") }),
-        );
+        let rep = s.pipe.law().gain_report();
+        o.insert("gain_report".into(), serde_json::json!({ "title": rep.title, "certified": rep.certified(), "text": format!("{rep}") }));
         o.insert("scenario".into(), serde_json::json!(a.scenario.display().to_string()));
+        o.insert("safety_counters".into(), serde_json::json!(s.pipe.supervisor().counters().iter().filter(|(_, v)| *v > 0).collect::<std::collections::BTreeMap<_, _>>()));
     }
     std::fs::write(a.out.join("summary.json"), serde_json::to_string_pretty(&js)?)?;
     write_trace(&a.out.join("trace.csv"), &rows, &model)?;
@@ -319,33 +260,11 @@ fn run_inner(a: &Args) -> Result<bool> {
     if !a.quiet {
         eprintln!(
             "done in {:.2} s: converged = {}, s1 settle = {:?} s, force settle = {:?} s, TV(τ) after settling = {:?} N·m/s per s",
-            wall.elapsed().as_secs_f64(),
-            summary.converged,
-            summary.s1_settle_time_s,
-            summary.force_settle_time_s,
-            summary.tau_total_variation_per_s
+            wall.elapsed().as_secs_f64(), summary.converged, summary.s1_settle_time_s, summary.force_settle_time_s, summary.tau_total_variation_per_s
         );
         eprintln!("wrote {}/summary.json, trace.csv{}", a.out.display(), if a.no_figures { "" } else { ", *.png" });
     }
     Ok(summary.converged)
-}
-
-fn initial_q(sc: &Scenario, model: &Model, plane: &Plane) -> Result<Vec<f64>> {
-    let n = model.nv();
-    if let Some(q) = &sc.initial.q {
-        if q.len() != n {
-            bail!("initial.q has {} entries, the model has {n} joints", q.len());
-        }
-        return Ok(q.clone());
-    }
-    let Some(t) = sc.initial.tool else { bail!("initial needs `q` or `tool`") };
-    let mut q = sc.initial.seed.clone().unwrap_or_else(|| vec![0.0; n]);
-    if q.len() != n {
-        bail!("initial.seed has {} entries, the model has {n} joints", q.len());
-    }
-    let mut data = arm::Data::new(model);
-    hybrid::ik::solve(model, &mut data, plane, [t.x, t.y, t.pitch], &mut q).map_err(|e| anyhow!("initial IK: {e}"))?;
-    Ok(q)
 }
 
 fn write_trace(path: &Path, rows: &[Row], model: &Model) -> Result<()> {

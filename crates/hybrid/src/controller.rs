@@ -4,9 +4,10 @@
 //! v1 (position law on s1) and v2 (force law on s2); integrate τ1 += T·v1, τ2 += T·v2
 //! (with limits and anti-windup); output τ and hold it for the period.
 //!
-//! * Known J (§4, eq. 16–18): τ = H⁺(q_k)·τ1 + Jᵀ(q_k)·τ2; then M*·q1'' = θ1 + τ1 and
-//!   λ = θ2 − Z H⁺ τ1 − τ2, hence λ' = ψ2 − Z H⁺ v1 − v2 and the stabilising force law is
-//!   **v2 = +K2·sign(λ − λd)** (ALGORITHM.md §5; the "natural" −K2 is positive feedback).
+//! * Known J (§4, eq. 16–18): τ = H⁺(q_k)·τ1 + Jᵀ(q_k)·τ2 ([`crate::decoupling`]); then
+//!   M*·q1'' = θ1 + τ1 and λ = θ2 − Z H⁺ τ1 − τ2, hence λ' = ψ2 − Z H⁺ v1 − v2 and the
+//!   stabilising force law is **v2 = +K2·sign(λ − λd)** (ALGORITHM.md §5; the "natural"
+//!   −K2 is positive feedback).
 //! * Uncertain J (§4.1, eq. 19–23): τ1, τ2 are the joint torques of q1 and q2; on s1 = 0,
 //!   λ' = φ3 − J2⁻ᵀ·τ2' (eq. 23), so **v2 = +K2·sign(J2)·sign(λ − λd)**. No model is
 //!   evaluated in the step.
@@ -15,100 +16,31 @@
 //!   flip). Algorithm 1 per component (direct, the default) or its observer variant; the
 //!   baselines (first-order, super-twisting) output the torque offset directly:
 //!   τ1 = τ1(start) + u(s1).
-use arm::{compute_gravity, compute_tool_jacobian, Data, Model, Plane};
-use smc::{FirstOrderParams, LawConfig, MultiLaw, ObserverParams, SuboptimalParams, SuperTwistingParams};
+//!
+//! **Model and data** (Pinocchio style): the controller holds no arm model of its own.
+//! The caller owns one immutable [`arm::Model`] and one reusable [`arm::Data`] per thread
+//! and passes them in (`arm: Option<(&Model, &mut Data)>`). Before [`Controller::start`]
+//! and [`Controller::step`] it evaluates the kinematics once at the measured q with
+//! [`Controller::kinematics`] (forward kinematics; plus the tool Jacobian in known-J
+//! mode), which the step then reads instead of recomputing them.
+use arm::{compute_gravity, compute_tool_jacobian, forward_kinematics, Data, Model, Plane, MAX_DOF};
+use smc::{Channel, FirstOrderParams, LawConfig, MultiLaw, ObserverParams, SuboptimalParams, SuperTwistingParams};
 
-use crate::config::{field_err, ConfigError, ControllerConfig, Law, Mode, Start, MAX_DOF};
+use crate::config::{field_err, ConfigError, ControllerConfig, Law, Mode, Start};
+use crate::decoupling::Decoupling;
+use crate::gains::GainCheck;
+use crate::live::{GainError, LiveGains};
 use crate::plan::{Plan, PlanError, Reference};
 use crate::setpoint::Setpoint;
+use crate::types::{Diagnostics, Measurement, Phase, StepError};
 
-/// One sample of the sensors.
-#[derive(Debug, Clone, Copy)]
-pub struct Measurement<'a> {
-    /// Time (s), monotonic.
-    pub t: f64,
-    /// Joint positions (rad), controller joint order.
-    pub q: &'a [f64],
-    /// Joint velocities (rad/s).
-    pub v: &'a [f64],
-    /// Measured normal force (N, > 0 pressing).
-    pub lambda: f64,
-    /// Measured joint efforts (N·m), needed for `start: measured_effort`.
-    pub effort: Option<&'a [f64]>,
-}
-
-/// Why a step (or start) was refused. Nothing is written to `tau_out` then.
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-pub enum StepError {
-    #[error("controller not started (call start first)")]
-    NotStarted,
-    #[error("{what} has length {got}, expected {expected}")]
-    BadLength { what: &'static str, got: usize, expected: usize },
-    #[error("{what} is not finite")]
-    NonFinite { what: &'static str },
-    #[error("time went backwards or did not advance")]
-    BadTime,
-    #[error("setpoint rejected: {0}")]
-    Setpoint(PlanError),
-    #[error("start: measured_effort needs Measurement::effort")]
-    MissingEffort,
-    #[error("start: gravity_hold needs the arm model")]
-    NeedsModel,
-}
-
-/// Reaching or sliding (max_i |s1_i| below `sliding_threshold`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Phase {
-    #[default]
-    Reaching,
-    Sliding,
-}
-
-/// Snapshot written by every accepted step (fixed capacity, `Copy`).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Diagnostics {
-    pub t: f64,
-    pub n: usize,
-    pub n1: usize,
-    /// s1 = e1' + c·e1 (rad/s), n − 1 entries.
-    pub s1: [f64; MAX_DOF],
-    /// Last singular-point value per channel (z1M / eM), NaN for laws without one.
-    pub e_m: [f64; MAX_DOF],
-    /// s2 = λ − λd (N).
-    pub s2: f64,
-    pub lambda: f64,
-    pub lambda_d: f64,
-    pub q1d: [f64; MAX_DOF],
-    pub q1d_dot: [f64; MAX_DOF],
-    /// Joint torques output (N·m), n entries.
-    pub tau: [f64; MAX_DOF],
-    /// τ' = (τ_k − τ_{k−1})/T per joint (N·m/s): the switching signal.
-    pub tau_dot: [f64; MAX_DOF],
-    /// Law outputs: v1 (n − 1) and v2.
-    pub v1: [f64; MAX_DOF],
-    pub v2: f64,
-    /// The integrator states τ1 (n − 1) and τ2.
-    pub tau1: [f64; MAX_DOF],
-    pub tau2: f64,
-    pub phase: Phase,
-    /// Joints at a torque or torque-rate limit this step.
-    pub saturated: [bool; MAX_DOF],
-    /// J2 used (known J: computed; uncertain J: sign_j2).
-    pub j2: f64,
-    pub contact: bool,
-    /// Per s1 channel: the declared-bounds gain condition holds (false if not checked).
-    pub gain_condition_holds: [bool; MAX_DOF],
-    /// All gain conditions checked and holding.
-    pub gains_certified: bool,
-    pub steps: u64,
-    pub rejected: u64,
-}
+// The law's channels are the q1 joints: smc must hold as many as the arm has joints.
+const _: () = assert!(smc::MAX_CHANNELS >= MAX_DOF);
 
 /// The controller. Construct with [`Controller::new`], then [`Controller::start`], then
 /// [`Controller::step`] every period.
 pub struct Controller {
     cfg: ControllerConfig,
-    model: Option<(Model, Data)>,
     plane: Plane,
     n: usize,
     n1: usize,
@@ -117,7 +49,6 @@ pub struct Controller {
     c: [f64; MAX_DOF],
     law: MultiLaw,
     integrated: bool,
-    k2: f64,
     tau_max: [f64; MAX_DOF],
     rate_max: [f64; MAX_DOF],
     // state
@@ -132,69 +63,48 @@ pub struct Controller {
     rejected_sp: Option<Setpoint>,
     reference: Reference,
     diag: Diagnostics,
-    report: crate::gains::GainCheck,
-    // known-J scratch: A = [H⁺ | Jᵀ] (n×n, column k < n1 = H⁺ column, column n1 = Jᵀ)
-    a_cols: [[f64; MAX_DOF]; MAX_DOF],
-    jrow: [f64; MAX_DOF],
+    report: GainCheck,
+    dec: Decoupling,
 }
 
-fn sign(x: f64) -> f64 {
-    smc::sign(x)
+/// The law's channel configuration for q1 component `i` with Algorithm 1 gains
+/// (wm, α, β) — also used when gains change live.
+fn channel_config(cfg: &ControllerConfig, i: usize, wm: f64, alpha: f64, beta: f64) -> LawConfig {
+    let guard = cfg.noise_guard.get(i).copied().unwrap_or(0.0);
+    let alg = SuboptimalParams::new(wm, alpha, beta).with_guard(guard);
+    match (cfg.law, &cfg.observer, &cfg.super_twisting) {
+        (Law::SecondOrderObserver, Some(o), _) => LawConfig::Observer(ObserverParams { alg, p: o.p[i], gamma: o.gamma[i], cz: o.cz[i] }),
+        (Law::FirstOrder, _, _) => LawConfig::FirstOrder(FirstOrderParams { k: cfg.first_order_gain[i], phi: cfg.first_order_boundary_layer }),
+        (Law::SuperTwisting, _, Some(s)) => LawConfig::SuperTwisting(SuperTwistingParams::new(s.k1[i], s.k2[i])),
+        _ => LawConfig::SecondOrder(alg),
+    }
 }
 
 impl Controller {
-    /// Build from a validated config. `model` is required in known-J mode, for
-    /// `start: gravity_hold` and for setpoints on the plane (IK); the uncertain-J step
-    /// never evaluates it.
-    pub fn new(cfg: ControllerConfig, model: Option<Model>, plane: Plane) -> Result<Controller, ConfigError> {
+    /// Build from a configuration (checked with [`ControllerConfig::validate`]). `model`,
+    /// when given, must have the configuration's joints in the same order; known-J mode
+    /// needs one (it is passed again at every step, see the module docs).
+    pub fn new(cfg: ControllerConfig, model: Option<&Model>, plane: Plane) -> Result<Controller, ConfigError> {
         cfg.validate()?;
         let n = cfg.n();
         let n1 = n - 1;
-        let q2 = cfg.q2_index().expect("validated");
-        if cfg.mode == Mode::KnownJ && model.is_none() {
-            return Err(field_err("mode", "known_j needs the arm model", "uncertain_j without a model"));
-        }
-        if let Some(m) = &model {
-            if m.joint_names() != cfg.joint_names.as_slice() {
-                return Err(ConfigError::Model(format!(
-                    "model joints {:?} differ from joint_names {:?} (same names, same order required)",
-                    m.joint_names(),
-                    cfg.joint_names
-                )));
+        let q2 = cfg.q2_index().ok_or_else(|| field_err("q2_joint", "not in joint_names", "one of joint_names"))?;
+        match model {
+            None if cfg.mode == Mode::KnownJ => return Err(field_err("mode", "known_j needs the arm model", "uncertain_j without a model")),
+            Some(m) if m.joint_names() != cfg.joint_names.as_slice() => {
+                return Err(ConfigError::Model(format!("model joints {:?} differ from joint_names {:?} (same names, same order required)", m.joint_names(), cfg.joint_names)))
             }
+            _ => {}
         }
         let mut q1_idx = [0usize; MAX_DOF];
-        let mut k = 0;
-        for j in 0..n {
-            if j != q2 {
-                q1_idx[k] = j;
-                k += 1;
-            }
+        for (k, j) in (0..n).filter(|&j| j != q2).enumerate() {
+            q1_idx[k] = j;
         }
-        let guard = |i: usize| cfg.noise_guard.get(i).copied().unwrap_or(0.0);
         let mut cfgs = [LawConfig::FirstOrder(FirstOrderParams { k: 1.0, phi: 0.0 }); MAX_DOF];
-        let mut integrated = true;
-        for i in 0..n1 {
-            let alg = SuboptimalParams::new(cfg.wm[i], cfg.alpha[i], cfg.beta[i]).with_guard(guard(i));
-            cfgs[i] = match cfg.law {
-                Law::SecondOrder => LawConfig::SecondOrder(alg),
-                Law::SecondOrderObserver => {
-                    let o = cfg.observer.as_ref().expect("validated");
-                    LawConfig::Observer(ObserverParams { alg, p: o.p[i], gamma: o.gamma[i], cz: o.cz[i] })
-                }
-                Law::FirstOrder { boundary_layer } => {
-                    integrated = false;
-                    LawConfig::FirstOrder(FirstOrderParams { k: cfg.first_order_gain[i], phi: boundary_layer })
-                }
-                Law::SuperTwisting => {
-                    integrated = false;
-                    let s = cfg.super_twisting.as_ref().expect("validated");
-                    LawConfig::SuperTwisting(SuperTwistingParams::new(s.k1[i], s.k2[i]))
-                }
-            };
+        for (i, c) in cfgs.iter_mut().enumerate().take(n1) {
+            *c = channel_config(&cfg, i, cfg.wm[i], cfg.alpha[i], cfg.beta[i]);
         }
         let law = MultiLaw::new(&cfgs[..n1]).map_err(|e| field_err("law", e.to_string(), "see smc parameter ranges"))?;
-        let k2 = if integrated { cfg.k2 } else { cfg.first_order_k2.unwrap_or(cfg.k2) };
         let mut c = [0.0; MAX_DOF];
         c[..n1].copy_from_slice(&cfg.c);
         let mut tau_max = [0.0; MAX_DOF];
@@ -207,14 +117,11 @@ impl Controller {
             diag.gain_condition_holds[i] = report.channel_holds(i);
         }
         diag.gains_certified = report.all_hold();
-        let model = model.map(|m| {
-            let d = Data::new(&m);
-            (m, d)
-        });
         Ok(Controller {
             plan: Plan::hold(n1, &[0.0; MAX_DOF], 0.0),
+            integrated: cfg.law.is_algorithm1(),
+            dec: Decoupling::new(n, q2, &q1_idx[..n1]),
             cfg,
-            model,
             plane,
             n,
             n1,
@@ -222,8 +129,6 @@ impl Controller {
             q1_idx,
             c,
             law,
-            integrated,
-            k2,
             tau_max,
             rate_max,
             started: false,
@@ -237,12 +142,10 @@ impl Controller {
             reference: Reference::default(),
             diag,
             report,
-            a_cols: [[0.0; MAX_DOF]; MAX_DOF],
-            jrow: [0.0; MAX_DOF],
         })
     }
 
-    /// The configuration.
+    /// The configuration (with the live gains in use).
     pub fn config(&self) -> &ControllerConfig {
         &self.cfg
     }
@@ -257,46 +160,26 @@ impl Controller {
         &self.report.inner
     }
 
-    /// The wrapped report with per-channel verdicts.
-    pub fn gain_check(&self) -> &crate::gains::GainCheck {
-        &self.report
-    }
-
     /// Whether [`Controller::start`] succeeded.
     pub fn is_started(&self) -> bool {
         self.started
     }
 
-    pub(crate) fn n1_live(&self) -> usize {
-        self.n1
-    }
-
-    /// Installs validated live gains (`crate::live`): the rebuilt channels, c, K2 and the
-    /// configuration's copies. Integrators, reference and torque are untouched.
-    pub(crate) fn apply_live_gains(&mut self, g: &crate::live::LiveGains, new_ch: &[Option<smc::Channel>]) {
-        let n1 = self.n1;
-        for (slot, ch) in self.law.channels_mut().iter_mut().zip(new_ch) {
-            if let Some(c) = ch {
-                *slot = *c;
-            }
+    /// Evaluates, once, the kinematics the step reads at `q`: forward kinematics (tool
+    /// pose), and in known-J mode the tool Jacobian. Allocation-free.
+    pub fn kinematics(&self, model: &Model, data: &mut Data, q: &[f64]) {
+        match self.cfg.mode {
+            Mode::KnownJ => compute_tool_jacobian(model, data, q),
+            Mode::UncertainJ => forward_kinematics(model, data, q),
         }
-        self.c[..n1].copy_from_slice(&g.c[..n1]);
-        for (dst, src) in [(&mut self.cfg.c, &g.c), (&mut self.cfg.wm, &g.wm), (&mut self.cfg.alpha, &g.alpha), (&mut self.cfg.beta, &g.beta)] {
-            for (d, s) in dst.iter_mut().zip(&src[..n1]) {
-                *d = *s;
-            }
-        }
-        self.cfg.k2 = g.k2;
-        self.k2 = if self.integrated { g.k2 } else { self.cfg.first_order_k2.unwrap_or(g.k2) };
     }
 
     fn check_measurement(&self, m: &Measurement) -> Result<(), StepError> {
         let n = self.n;
-        if m.q.len() != n {
-            return Err(StepError::BadLength { what: "q", got: m.q.len(), expected: n });
-        }
-        if m.v.len() != n {
-            return Err(StepError::BadLength { what: "v", got: m.v.len(), expected: n });
+        for (what, v) in [("q", m.q), ("v", m.v)] {
+            if v.len() != n {
+                return Err(StepError::BadLength { what, got: v.len(), expected: n });
+            }
         }
         if !m.t.is_finite() {
             return Err(StepError::NonFinite { what: "t" });
@@ -310,100 +193,44 @@ impl Controller {
         if !m.lambda.is_finite() {
             return Err(StepError::NonFinite { what: "lambda" });
         }
-        if let Some(e) = m.effort {
-            if e.len() != n {
-                return Err(StepError::BadLength { what: "effort", got: e.len(), expected: n });
-            }
+        match m.effort {
+            Some(e) if e.len() != n => Err(StepError::BadLength { what: "effort", got: e.len(), expected: n }),
+            _ => Ok(()),
         }
-        Ok(())
-    }
-
-    /// Known J: A(q) = [H⁺ | Jᵀ] at q (columns), from the model (FK + Jacobian only).
-    /// H = [I; −J1/J2] (q2 row), HᵀH = I + h hᵀ with h = −J1/J2, so by Sherman–Morrison
-    /// (HᵀH)⁻¹ = I − h hᵀ/(1 + hᵀh) and H⁺ = H (HᵀH)⁻¹ (eq. 16).
-    fn update_known_j(&mut self, q: &[f64]) -> f64 {
-        let (n, n1, q2) = (self.n, self.n1, self.q2);
-        let (model, data) = self.model.as_mut().expect("known-J has a model");
-        compute_tool_jacobian(model, data, q);
-        let nrm = self.plane.normal;
-        for c in 0..n {
-            let j = &data.tool_jacobian;
-            self.jrow[c] = nrm.x * j[(0, c)] + nrm.y * j[(1, c)] + nrm.z * j[(2, c)];
-        }
-        let j2 = self.jrow[q2];
-        let mut h = [0.0; MAX_DOF];
-        let mut hh = 0.0;
-        for k in 0..n1 {
-            h[k] = -self.jrow[self.q1_idx[k]] / j2;
-            hh += h[k] * h[k];
-        }
-        // column k of H (HᵀH)⁻¹ = H (e_k − h h_k/(1+hh)) : entries on q1 rows: e_k − h h_k/(1+hh);
-        // on the q2 row: hᵀ(e_k − h h_k/(1+hh)) = h_k − hh·h_k/(1+hh) = h_k/(1+hh).
-        for k in 0..n1 {
-            let col = &mut self.a_cols[k];
-            for r in 0..n1 {
-                let e = if r == k { 1.0 } else { 0.0 };
-                col[self.q1_idx[r]] = e - h[r] * h[k] / (1.0 + hh);
-            }
-            col[q2] = h[k] / (1.0 + hh);
-        }
-        let jt = &mut self.a_cols[n1];
-        jt[..n].copy_from_slice(&self.jrow[..n]);
-        j2
-    }
-
-    /// τ = A x (known J) for x = [x1; x2].
-    fn map_known(&self, x1: &[f64; MAX_DOF], x2: f64, tau: &mut [f64; MAX_DOF]) {
-        for (r, t) in tau.iter_mut().enumerate().take(self.n) {
-            let mut s = self.a_cols[self.n1][r] * x2;
-            for k in 0..self.n1 {
-                s += self.a_cols[k][r] * x1[k];
-            }
-            *t = s;
-        }
-    }
-
-    /// x = A⁻¹ τ = [Hᵀτ; J τ/(J Jᵀ)] (Hᵀ H⁺ = I, Hᵀ Jᵀ = 0, J H⁺ = 0).
-    fn unmap_known(&self, tau: &[f64; MAX_DOF], x1: &mut [f64; MAX_DOF], x2: &mut f64) {
-        let (n, n1, q2) = (self.n, self.n1, self.q2);
-        let j2 = self.jrow[q2];
-        for k in 0..n1 {
-            let hk = -self.jrow[self.q1_idx[k]] / j2;
-            x1[k] = tau[self.q1_idx[k]] + hk * tau[q2];
-        }
-        let jj: f64 = self.jrow[..n].iter().map(|x| x * x).sum();
-        let jt: f64 = (0..n).map(|r| self.jrow[r] * tau[r]).sum();
-        *x2 = jt / jj;
     }
 
     /// Bumpless start: integrators from the gravity-holding torque g(q0) of the nominal
     /// model (so λ(0) ≈ 0 when resting on the plane) or from the measured effort; the
-    /// reference holds q1(0) with λd = max(λ(0), 0) until the first setpoint arrives. Allocation-free.
-    pub fn start(&mut self, m: &Measurement) -> Result<(), StepError> {
-        if let Err(e) = self.check_measurement(m) {
+    /// reference holds q1(0) with λd = max(λ(0), 0) until the first setpoint arrives.
+    /// Known-J mode reads the Jacobian of [`Controller::kinematics`] at `m.q`.
+    /// Allocation-free.
+    pub fn start(&mut self, arm: Option<(&Model, &mut Data)>, m: &Measurement) -> Result<(), StepError> {
+        let r = self.start_inner(arm, m);
+        if r.is_err() {
             self.diag.rejected += 1;
-            return Err(e);
         }
+        r
+    }
+
+    fn start_inner(&mut self, mut arm: Option<(&Model, &mut Data)>, m: &Measurement) -> Result<(), StepError> {
+        self.check_measurement(m)?;
         let n = self.n;
+        if self.cfg.mode == Mode::KnownJ {
+            let Some((_, data)) = arm.as_mut() else { return Err(StepError::NeedsModel) };
+            self.dec.update(&data.tool_jacobian, &self.plane.normal);
+        }
         let mut tau0 = [0.0; MAX_DOF];
         match self.cfg.start {
             Start::GravityHold => {
-                let Some((model, data)) = self.model.as_mut() else {
-                    self.diag.rejected += 1;
-                    return Err(StepError::NeedsModel);
-                };
+                let Some((model, data)) = arm else { return Err(StepError::NeedsModel) };
                 let g = compute_gravity(model, data, m.q);
                 for i in 0..n {
                     tau0[i] = g[i];
                 }
             }
             Start::MeasuredEffort => {
-                let Some(e) = m.effort else {
-                    self.diag.rejected += 1;
-                    return Err(StepError::MissingEffort);
-                };
+                let Some(e) = m.effort else { return Err(StepError::MissingEffort) };
                 if !e.iter().all(|x| x.is_finite()) {
-                    self.diag.rejected += 1;
                     return Err(StepError::NonFinite { what: "effort" });
                 }
                 tau0[..n].copy_from_slice(e);
@@ -413,9 +240,8 @@ impl Controller {
             tau0[i] = tau0[i].clamp(-self.tau_max[i], self.tau_max[i]);
         }
         if self.cfg.mode == Mode::KnownJ {
-            self.update_known_j(m.q);
             let (mut x1, mut x2) = ([0.0; MAX_DOF], 0.0);
-            self.unmap_known(&tau0, &mut x1, &mut x2);
+            self.dec.unmap(&tau0, &mut x1, &mut x2);
             self.x1 = x1;
             self.x2 = x2;
         } else {
@@ -445,17 +271,19 @@ impl Controller {
     }
 
     /// One control period. Writes n joint torques to `tau_out` (hold them until the next
-    /// call). Allocation-free and panic-free; on error `tau_out` is untouched and the
-    /// rejection is counted in [`Diagnostics::rejected`].
-    pub fn step(&mut self, m: &Measurement, sp: &Setpoint, tau_out: &mut [f64]) -> Result<(), StepError> {
-        let r = self.step_inner(m, sp, tau_out);
+    /// call). `arm`: the model and the data holding [`Controller::kinematics`] at `m.q`
+    /// (needed in known-J mode and when a setpoint on the plane must be solved by IK).
+    /// Allocation-free and panic-free; on error `tau_out` is untouched and the rejection
+    /// is counted in [`Diagnostics::rejected`].
+    pub fn step(&mut self, arm: Option<(&Model, &mut Data)>, m: &Measurement, sp: &Setpoint, tau_out: &mut [f64]) -> Result<(), StepError> {
+        let r = self.step_inner(arm, m, sp, tau_out);
         if r.is_err() {
             self.diag.rejected += 1;
         }
         r
     }
 
-    fn step_inner(&mut self, m: &Measurement, sp: &Setpoint, tau_out: &mut [f64]) -> Result<(), StepError> {
+    fn step_inner(&mut self, mut arm: Option<(&Model, &mut Data)>, m: &Measurement, sp: &Setpoint, tau_out: &mut [f64]) -> Result<(), StepError> {
         if !self.started {
             return Err(StepError::NotStarted);
         }
@@ -468,6 +296,13 @@ impl Controller {
         }
         let (n, n1, q2) = (self.n, self.n1, self.q2);
         let dt = self.cfg.period_s;
+        // known J: A(q_k) from the Jacobian evaluated at q_k, read before a re-plan's IK
+        // overwrites the data
+        let j2 = match (self.cfg.mode, arm.as_mut()) {
+            (Mode::KnownJ, Some((_, data))) => self.dec.update(&data.tool_jacobian, &self.plane.normal),
+            (Mode::KnownJ, None) => return Err(StepError::NeedsModel),
+            (Mode::UncertainJ, _) => self.cfg.sign_j2,
+        };
 
         // setpoint change → plan (IK only here, with the model)
         if self.active_sp.as_ref() != Some(sp) {
@@ -476,7 +311,7 @@ impl Controller {
             }
             let mut now = Reference::default();
             self.plan.eval(m.t, &mut now);
-            let model = self.model.as_mut().map(|(a, b)| (&*a, b));
+            let model = arm.as_mut().map(|(a, b)| (&**a, &mut **b));
             if let Err(e) = self.plan.replan(sp, m.t, &now, m.q, &self.q1_idx[..n1], model, &self.plane) {
                 self.rejected_sp = Some(*sp);
                 return Err(StepError::Setpoint(e));
@@ -499,10 +334,9 @@ impl Controller {
         // laws
         let mut v1 = [0.0; MAX_DOF];
         let _rep = self.law.step(&s1[..n1], dt, &mut v1[..n1]);
-        let j2 = if self.cfg.mode == Mode::KnownJ { self.update_known_j(m.q) } else { self.cfg.sign_j2 };
         let v2 = match self.cfg.mode {
-            Mode::KnownJ => self.k2 * sign(s2),
-            Mode::UncertainJ => self.k2 * self.cfg.sign_j2 * sign(s2),
+            Mode::KnownJ => self.cfg.k2 * smc::sign(s2),
+            Mode::UncertainJ => self.cfg.k2 * self.cfg.sign_j2 * smc::sign(s2),
         };
 
         // feasible box per joint: torque limits ∩ rate limits around the previous output
@@ -536,7 +370,7 @@ impl Controller {
                 tau[q2] = c;
             }
             Mode::KnownJ => {
-                self.map_known(&x1, x2, &mut tau);
+                self.dec.map(&x1, x2, &mut tau);
                 let mut any = false;
                 for i in 0..n {
                     let c = tau[i].clamp(lo[i], hi[i]);
@@ -549,7 +383,7 @@ impl Controller {
                 if any {
                     // back-calculation: the integrators take the values that produce the
                     // saturated torque (no windup in the transformed coordinates)
-                    self.unmap_known(&tau, &mut x1, &mut x2);
+                    self.dec.unmap(&tau, &mut x1, &mut x2);
                 }
             }
         }
@@ -557,10 +391,8 @@ impl Controller {
             // the baselines keep their own state; only the force integrator persists
             x1 = self.x1;
         }
-        for i in 0..n {
-            if !tau[i].is_finite() {
-                return Err(StepError::NonFinite { what: "computed torque" });
-            }
+        if !tau[..n].iter().all(|x| x.is_finite()) {
+            return Err(StepError::NonFinite { what: "computed torque" });
         }
         self.x1 = x1;
         self.x2 = x2;
@@ -595,146 +427,59 @@ impl Controller {
         self.t_prev = m.t;
         Ok(())
     }
+
+    /// The gains in use.
+    pub fn live_gains(&self) -> LiveGains {
+        LiveGains::from_config(&self.cfg)
+    }
+
+    /// Applies new gains between two steps (see [`crate::live`]). `Ok(true)` when
+    /// something changed, `Ok(false)` for the same gains, `Err` (nothing changed) for a
+    /// gain that would break the law. WM/α/β apply to the Algorithm 1 laws only.
+    /// Allocation-free and panic-free.
+    pub fn set_gains(&mut self, g: &LiveGains) -> Result<bool, GainError> {
+        let n1 = self.n1;
+        if g.n1 != n1 || n1 > MAX_DOF {
+            return Err(GainError { field: "n1", index: g.n1 });
+        }
+        let bad = |x: f64| !(x.is_finite() && x > 0.0);
+        if let Some(i) = (0..n1).find(|&i| bad(g.c[i])) {
+            return Err(GainError { field: "c", index: i });
+        }
+        if bad(g.k2) {
+            return Err(GainError { field: "k2", index: 0 });
+        }
+        let cur = self.live_gains();
+        if cur == *g {
+            return Ok(false);
+        }
+        // build every changed channel first, so that a refusal changes nothing
+        let mut new_ch: [Option<Channel>; MAX_DOF] = [None; MAX_DOF];
+        if self.cfg.law.is_algorithm1() {
+            for (i, slot) in new_ch.iter_mut().enumerate().take(n1) {
+                if (g.wm[i], g.alpha[i], g.beta[i]) == (cur.wm[i], cur.alpha[i], cur.beta[i]) {
+                    continue;
+                }
+                let field = if bad(g.wm[i]) { "wm" } else if !(g.alpha[i] > 1.0) { "alpha" } else { "beta" };
+                *slot = Some(Channel::new(&channel_config(&self.cfg, i, g.wm[i], g.alpha[i], g.beta[i])).map_err(|_| GainError { field, index: i })?);
+            }
+        }
+        for (slot, ch) in self.law.channels_mut().iter_mut().zip(&new_ch[..n1]) {
+            if let Some(c) = ch {
+                *slot = *c;
+            }
+        }
+        self.c[..n1].copy_from_slice(&g.c[..n1]);
+        for (dst, src) in [(&mut self.cfg.c, &g.c), (&mut self.cfg.wm, &g.wm), (&mut self.cfg.alpha, &g.alpha), (&mut self.cfg.beta, &g.beta)] {
+            for (d, s) in dst.iter_mut().zip(&src[..n1]) {
+                *d = *s;
+            }
+        }
+        self.cfg.k2 = g.k2;
+        Ok(true)
+    }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    fn paper_cfg(mode: Mode) -> ControllerConfig {
-        ControllerConfig::paper_arm4(mode, Law::SecondOrder)
-    }
-    use arm::{compute_all_terms, compute_reduced, Partition, PlaneTerms, Reduced};
-
-    fn model() -> Model {
-        Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf"), "tool0").unwrap()
-    }
-    fn plane() -> Plane {
-        Plane::new(nalgebra::Vector3::z(), 0.05).unwrap()
-    }
-    const Q: [f64; 4] = [0.1, -0.525, 1.653, -0.128];
-
-    /// The decoupling matrix A = [H⁺ | Jᵀ] (eq. 16) against arm's reduced quantities
-    /// (an independent implementation: Cholesky-based H, H⁺ from the partition), and
-    /// A⁻¹ A = I.
-    #[test]
-    fn known_j_decoupling_matches_arm_reduced_quantities() {
-        let m = model();
-        let mut c = Controller::new(paper_cfg(Mode::KnownJ), Some(m.clone()), plane()).unwrap();
-        let j2 = c.update_known_j(&Q);
-        let mut d = Data::new(&m);
-        compute_all_terms(&m, &mut d, &Q, &[0.0; 4]);
-        let mut pt = PlaneTerms::new(&m);
-        plane().terms(&d, &mut pt);
-        let part = Partition::new(&m, "shoulder").unwrap();
-        let mut red = Reduced::new(&m, 1);
-        compute_reduced(&m, &d, &pt, &part, &[0.0; 4], &mut red);
-        assert!((j2 - red.j2).abs() < 1e-12);
-        for k in 0..3 {
-            for r in 0..4 {
-                assert!((c.a_cols[k][r] - red.h_pinv[(r, k)]).abs() < 1e-12, "H+ [{r},{k}]");
-            }
-        }
-        for r in 0..4 {
-            assert!((c.a_cols[3][r] - pt.jacobian[r]).abs() < 1e-12);
-        }
-        // round trip x → τ → x
-        let x1 = [0.3, -1.2, 0.7, 0.0, 0.0, 0.0, 0.0, 0.0];
-        let mut tau = [0.0; MAX_DOF];
-        c.map_known(&x1, 2.5, &mut tau);
-        let (mut y1, mut y2) = ([0.0; MAX_DOF], 0.0);
-        c.unmap_known(&tau, &mut y1, &mut y2);
-        for k in 0..3 {
-            assert!((x1[k] - y1[k]).abs() < 1e-12);
-        }
-        assert!((y2 - 2.5).abs() < 1e-12);
-    }
-
-    fn meas<'a>(t: f64, q: &'a [f64], v: &'a [f64], lambda: f64) -> Measurement<'a> {
-        Measurement { t, q, v, lambda, effort: None }
-    }
-
-    /// ALGORITHM.md §5: v2 = +K2·sign(λ − λd) (known J), +K2·sign(J2)·sign(λ − λd)
-    /// (uncertain J); and the physical effect: too much force → the shoulder torque moves
-    /// so as to press less (a positive shoulder torque lowers the arm: presses more).
-    #[test]
-    fn force_loop_sign_and_bumpless_start() {
-        for mode in [Mode::UncertainJ, Mode::KnownJ] {
-            let m = model();
-            let mut d = Data::new(&m);
-            let g = compute_gravity(&m, &mut d, &Q).clone();
-            let mut c = Controller::new(paper_cfg(mode), Some(m), plane()).unwrap();
-            let v = [0.0; 4];
-            c.start(&meas(0.0, &Q, &v, 0.0)).unwrap();
-            // bumpless: start torque = g(q0)
-            for i in 0..4 {
-                assert!((c.diagnostics().tau[i] - g[i]).abs() < 1e-12);
-            }
-            let sp = Setpoint::joint(10.0, &[Q[0], Q[2], Q[3]], 0.0);
-            let mut tau = [0.0; 4];
-            c.step(&meas(1e-3, &Q, &v, 20.0), &sp, &mut tau).unwrap();
-            let dg = &c.diagnostics();
-            assert!(dg.s2 > 0.0);
-            match mode {
-                Mode::UncertainJ => assert_eq!(dg.v2, 30.0 * -1.0),
-                Mode::KnownJ => assert_eq!(dg.v2, 30.0),
-            }
-            // continuity: |Δτ| ≤ T·(largest gain) per joint (uncertain J exactly; known J
-            // through the bounded H⁺, Jᵀ entries)
-            for i in 0..4 {
-                assert!((tau[i] - g[i]).abs() <= 1e-3 * 90.0 * 1.5, "joint {i}: {} vs {}", tau[i], g[i]);
-            }
-            // shoulder presses less: its torque decreased
-            assert!(tau[1] < g[1], "{mode:?}: {} !< {}", tau[1], g[1]);
-        }
-    }
-
-    /// Anti-windup: a channel saturated in the direction of saturation stops integrating
-    /// and leaves the limit on the first reversed step.
-    #[test]
-    fn anti_windup_stops_at_the_limit_and_recovers_at_once() {
-        let mut cfg = paper_cfg(Mode::UncertainJ);
-        cfg.start = Start::MeasuredEffort;
-        cfg.tau_max = vec![80.0, 1.0, 60.0, 15.0];
-        let mut c = Controller::new(cfg, None, plane()).unwrap();
-        let v = [0.0; 4];
-        let e = [0.0; 4];
-        c.start(&Measurement { effort: Some(&e), ..meas(0.0, &Q, &v, 0.0) }).unwrap();
-        let sp = Setpoint::joint(10.0, &[Q[0], Q[2], Q[3]], 0.0);
-        let mut tau = [0.0; 4];
-        // λ ≪ λd: v2 = K2·(−1)·(−1) = +30 → τ_shoulder rises to +1 and stops there
-        for k in 1..200 {
-            c.step(&meas(k as f64 * 1e-3, &Q, &v, 0.0), &sp, &mut tau).unwrap();
-            assert!(tau[1] <= 1.0);
-        }
-        assert_eq!(tau[1], 1.0);
-        assert!(c.diagnostics().saturated[1]);
-        assert_eq!(c.diagnostics().tau2, 1.0);
-        // reverse: leaves the limit on the first step
-        c.step(&meas(0.2, &Q, &v, 50.0), &sp, &mut tau).unwrap();
-        assert!((tau[1] - (1.0 - 30.0e-3)).abs() < 1e-12);
-    }
-
-    #[test]
-    fn uncertain_j_runs_without_a_model_and_refuses_ik_setpoints() {
-        let mut cfg = paper_cfg(Mode::UncertainJ);
-        cfg.start = Start::MeasuredEffort;
-        let mut c = Controller::new(cfg.clone(), None, plane()).unwrap();
-        let v = [0.0; 4];
-        let e = [1.0, 2.0, 3.0, 4.0];
-        assert_eq!(c.start(&meas(0.0, &Q, &v, 0.0)), Err(StepError::MissingEffort));
-        c.start(&Measurement { effort: Some(&e), ..meas(0.0, &Q, &v, 0.0) }).unwrap();
-        let mut tau = [0.0; 4];
-        c.step(&meas(1e-3, &Q, &v, 0.0), &Setpoint::joint(5.0, &[0.0, 1.6, 0.0], 0.5), &mut tau).unwrap();
-        let tool = Setpoint { lambda_d: 5.0, target: crate::Target::Tool { x: 0.5, y: 0.0, pitch: 1.0 }, ramp_time: 0.5 };
-        assert_eq!(c.step(&meas(2e-3, &Q, &v, 0.0), &tool, &mut tau), Err(StepError::Setpoint(PlanError::NeedsModel)));
-        // known J needs the model; gravity hold needs it at start
-        assert!(Controller::new(paper_cfg(Mode::KnownJ), None, plane()).is_err());
-        let mut c = Controller::new(paper_cfg(Mode::UncertainJ), None, plane()).unwrap();
-        assert_eq!(c.start(&meas(0.0, &Q, &v, 0.0)), Err(StepError::NeedsModel));
-        // time going backwards is refused
-        let mut c = Controller::new(cfg, None, plane()).unwrap();
-        c.start(&Measurement { effort: Some(&e), ..meas(1.0, &Q, &v, 0.0) }).unwrap();
-        assert_eq!(c.step(&meas(0.5, &Q, &v, 0.0), &Setpoint::joint(5.0, &[0.0; 3], 0.0), &mut tau), Err(StepError::BadTime));
-        assert_eq!(c.diagnostics().rejected, 1);
-    }
-}
+#[path = "controller_tests.rs"]
+mod tests;

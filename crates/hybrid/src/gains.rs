@@ -6,9 +6,11 @@
 //! for the first-order baseline). Without bounds the report says the gains are tuned, not
 //! certified.
 use smc::gains::{check_algorithm1_channels, check_first_order, Alg1Bounds, GainReport};
-use smc::{FirstOrderParams, SuboptimalParams};
+use smc::SuboptimalParams;
 
-use crate::config::{ControllerConfig, Law, MAX_DOF};
+use arm::MAX_DOF;
+
+use crate::config::{ControllerConfig, Law};
 
 /// The smc report plus per-channel verdicts (cached for the allocation-free step).
 #[derive(Debug, Clone)]
@@ -38,7 +40,7 @@ pub fn report(cfg: &ControllerConfig) -> GainCheck {
         Some(b) => {
             let bounds: Vec<Alg1Bounds> = (0..n1).map(|i| Alg1Bounds { h: b.h[i], d1: b.d1[i], d2: b.d2[i] }).collect();
             match cfg.law {
-                Law::FirstOrder { boundary_layer } => {
+                Law::FirstOrder => {
                     let mut r = GainReport {
                         title: "first-order baseline: reaching condition K > H/d1 per channel".into(),
                         conditions: Vec::new(),
@@ -46,7 +48,6 @@ pub fn report(cfg: &ControllerConfig) -> GainCheck {
                     };
                     for (i, bd) in bounds.iter().enumerate() {
                         let mut ri = check_first_order(cfg.first_order_gain[i], bd);
-                        let _ = FirstOrderParams { k: cfg.first_order_gain[i], phi: boundary_layer };
                         for c in &mut ri.conditions {
                             c.channel = Some(i);
                         }

@@ -11,17 +11,26 @@
 //!
 //! [`Controller::step`] is allocation-free and panic-free; in the uncertain-J mode it
 //! evaluates no model at all (IK for setpoints on the plane runs only when the setpoint
-//! changes).
+//! changes, `arm::ik`). The controller holds no model: the caller passes its one
+//! `arm::Model` / `arm::Data` (see [`controller`]).
+//!
+//! Modules, lower first: [`setpoint`] (targets, ramps) → [`plan`] (reference q1d(t),
+//! λd(t)) ; [`config`] (the law's configuration), [`gains`] (gain-condition report),
+//! [`live`] (gains that change at run time), [`types`], [`decoupling`] (known J) →
+//! [`controller`].
 pub mod config;
 pub mod controller;
+pub mod decoupling;
 pub mod gains;
-pub mod ik;
 pub mod live;
 pub mod plan;
 pub mod setpoint;
+pub mod types;
 
-pub use config::{ConfigError, ControllerConfig, GainBounds, Law, Mode, ObserverConfig, Start, SuperTwistingConfig, MAX_DOF};
-pub use controller::{Controller, Diagnostics, Measurement, Phase, StepError};
+pub use arm::MAX_DOF;
+pub use config::{ConfigError, ControllerConfig, GainBounds, Law, Mode, ObserverConfig, Start, SuperTwistingConfig};
+pub use controller::Controller;
 pub use live::{GainError, LiveGains};
 pub use plan::{PlanError, Reference};
 pub use setpoint::{Setpoint, Target, MAX_POLY};
+pub use types::{Diagnostics, Measurement, Phase, StepError};

@@ -3,10 +3,8 @@
 //! Planned once when the setpoint changes (IK, with the model, for targets given on the
 //! plane); evaluated every step without any model (table lookup + Hermite interpolation),
 //! so the uncertain-J step stays model-free also while tracking a circle or a polyline.
-use arm::{Data, Model, Plane};
+use arm::{ik, Data, Model, Plane, MAX_DOF};
 
-use crate::config::MAX_DOF;
-use crate::ik;
 use crate::setpoint::{circle_phase, hermite, quintic, Setpoint, Target, MAX_POLY};
 
 /// Knots of the joint-space path table (total over all segments).

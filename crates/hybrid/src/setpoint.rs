@@ -5,7 +5,7 @@
 //! analytically (quintic ramps, a circle or a polyline on the plane at constant force).
 //! A [`Setpoint`] is `Copy` with fixed-capacity arrays so that it can cross a single-slot
 //! mailbox without allocation.
-use crate::config::MAX_DOF;
+use arm::MAX_DOF;
 
 /// Maximum number of vertices of a polyline target.
 pub const MAX_POLY: usize = 16;

@@ -3,8 +3,6 @@
 pub mod params;
 pub mod controller;
 pub mod dds;
-pub mod live;
-pub mod demo;
 pub mod msgs;
 pub mod qos;
 pub mod ros_cli;
@@ -16,7 +14,6 @@ pub mod trigger_service;
 pub mod validate;
 
 pub use controller::controller_main;
-pub use demo::demo_main;
 pub use ros_cli::{call_main, param_main};
 pub use sim_node::sim_main;
 

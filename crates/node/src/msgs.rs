@@ -10,8 +10,8 @@
 //! allocates nothing.
 use serde::{ser::SerializeSeq, Deserialize, Serialize, Serializer};
 
-/// Largest joint count the fixed-size hot-path messages carry.
-pub const MAX_JOINTS: usize = 8;
+/// Largest joint count the fixed-size hot-path messages carry (the project's one limit).
+pub const MAX_JOINTS: usize = arm::MAX_DOF;
 
 /// `builtin_interfaces/msg/Time`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]

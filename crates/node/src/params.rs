@@ -13,313 +13,9 @@
 //! `ros__parameters`) → each `-p name:=value`. Any unknown name, wrong type or value
 //! outside its rule is a [`ParamError`] naming the parameter, the allowed range and the
 //! source; the executables print it and exit with code 2 before opening DDS.
-use std::collections::BTreeMap;
-use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// A parameter value (the ROS 2 parameter types this project uses).
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    Bool(bool),
-    Int(i64),
-    Double(f64),
-    Str(String),
-    DoubleArray(Vec<f64>),
-    StrArray(Vec<String>),
-}
-
-impl fmt::Display for Value {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Value::Bool(b) => write!(f, "{b}"),
-            Value::Int(i) => write!(f, "{i}"),
-            Value::Double(x) => write!(f, "{x:?}"),
-            Value::Str(s) => write!(f, "\"{s}\""),
-            Value::DoubleArray(v) => {
-                write!(f, "[")?;
-                for (i, x) in v.iter().enumerate() {
-                    if i > 0 {
-                        write!(f, ", ")?;
-                    }
-                    write!(f, "{x:?}")?;
-                }
-                write!(f, "]")
-            }
-            Value::StrArray(v) => write!(f, "{v:?}"),
-        }
-    }
-}
-
-/// Declared type of a parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    Bool,
-    Int,
-    Double,
-    Str,
-    DoubleArray,
-    StrArray,
-}
-
-impl Kind {
-    pub fn ros_name(self) -> &'static str {
-        match self {
-            Kind::Bool => "bool",
-            Kind::Int => "int",
-            Kind::Double => "double",
-            Kind::Str => "string",
-            Kind::DoubleArray => "double_array",
-            Kind::StrArray => "string_array",
-        }
-    }
-}
-
-/// Validation rule of a parameter.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Check {
-    /// Anything of the right type.
-    Any,
-    /// Inclusive bounds; for arrays, every element (`element_bounds`).
-    Range(f64, f64),
-    /// Exclusive lower bound, inclusive upper (`gt`, `lt_eq`).
-    Above(f64, f64),
-    /// One of the listed strings.
-    OneOf(&'static [&'static str]),
-    /// Non-empty string.
-    NonEmpty,
-}
-
-impl fmt::Display for Check {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Check::Any => write!(f, "any"),
-            Check::Range(a, b) => write!(f, "[{a}, {b}]"),
-            Check::Above(a, b) => write!(f, "({a}, {b}]"),
-            Check::OneOf(v) => write!(f, "one of {}", v.join(" | ")),
-            Check::NonEmpty => write!(f, "non-empty"),
-        }
-    }
-}
-
-/// One row of a parameter table.
-#[derive(Debug, Clone, Copy)]
-pub struct Spec {
-    pub name: &'static str,
-    pub kind: Kind,
-    /// Default as a YAML literal (parsed and validated like user input).
-    pub default: &'static str,
-    pub check: Check,
-    /// May be changed at run time through the parameter services.
-    pub dynamic: bool,
-    pub doc: &'static str,
-}
-
-/// A configuration error: which parameter, what is wrong, where it came from.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("parameter '{param}': {reason}{}", source_suffix(.origin))]
-pub struct ParamError {
-    pub param: String,
-    pub reason: String,
-    pub origin: String,
-}
-
-fn source_suffix(s: &str) -> String {
-    if s.is_empty() {
-        String::new()
-    } else {
-        format!(" (from {s})")
-    }
-}
-
-impl ParamError {
-    pub fn new(param: &str, reason: impl Into<String>) -> Self {
-        ParamError { param: param.to_string(), reason: reason.into(), origin: String::new() }
-    }
-    fn from_src(mut self, src: &str) -> Self {
-        if self.origin.is_empty() {
-            self.origin = src.to_string();
-        }
-        self
-    }
-}
-
-/// Resolved values, one per table row.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Values(pub BTreeMap<String, Value>);
-
-impl Values {
-    pub fn get(&self, name: &str) -> Option<&Value> {
-        self.0.get(name)
-    }
-}
-
-/// Conversion from a resolved [`Value`] into a typed struct field.
-pub trait FromValue: Sized {
-    fn from_value(name: &str, v: Option<&Value>) -> Result<Self, ParamError>;
-}
-
-macro_rules! from_value {
-    ($t:ty, $pat:ident, $conv:expr) => {
-        impl FromValue for $t {
-            fn from_value(name: &str, v: Option<&Value>) -> Result<Self, ParamError> {
-                match v {
-                    Some(Value::$pat(x)) => Ok($conv(x)),
-                    other => Err(ParamError::new(name, format!("internal: unexpected {other:?}"))),
-                }
-            }
-        }
-    };
-}
-from_value!(bool, Bool, |x: &bool| *x);
-from_value!(i64, Int, |x: &i64| *x);
-from_value!(f64, Double, |x: &f64| *x);
-from_value!(String, Str, |x: &String| x.clone());
-from_value!(Vec<f64>, DoubleArray, |x: &Vec<f64>| x.clone());
-from_value!(Vec<String>, StrArray, |x: &Vec<String>| x.clone());
-
-/// Declares a node's typed parameter struct and its table in one place.
-///
-/// ```ignore
-/// param_table! {
-///     pub struct P; pub const TABLE;
-///     rate: f64 = "rate_hz", Double, "1000.0", Check::Range(1.0, 1e4), false, "Loop rate, Hz";
-/// }
-/// ```
-#[macro_export]
-macro_rules! param_table {
-    ($(#[$m:meta])* pub struct $S:ident; pub const $T:ident;
-     $( $field:ident : $ty:ty = $name:literal, $kind:ident, $default:literal, $check:expr, $dynamic:literal, $doc:literal; )*) => {
-        $(#[$m])*
-        #[derive(Debug, Clone, PartialEq)]
-        pub struct $S { $( #[doc = $doc] pub $field: $ty, )* }
-        /// The declarative parameter table (name, type, default, rule, dynamic, doc).
-        pub const $T: &[$crate::params::Spec] = &[ $( $crate::params::Spec {
-            name: $name, kind: $crate::params::Kind::$kind, default: $default,
-            check: $check, dynamic: $dynamic, doc: $doc } ),* ];
-        impl $S {
-            /// Builds the typed struct from values resolved against the table.
-            pub fn from_values(v: &$crate::params::Values) -> Result<Self, $crate::params::ParamError> {
-                Ok($S { $( $field: <$ty as $crate::params::FromValue>::from_value($name, v.get($name))?, )* })
-            }
-            /// Defaults only.
-            pub fn defaults() -> Self {
-                let v = $crate::params::resolve($T, &$crate::params::RosArgs::default(), "", "")
-                    .expect("parameter table defaults are valid");
-                Self::from_values(&v).expect("parameter table defaults are typed")
-            }
-        }
-    };
-}
-
-/// Parses a YAML literal (as given after `:=` or in a file) into a value of `spec.kind`.
-pub fn coerce(spec: &Spec, y: &serde_yaml::Value) -> Result<Value, ParamError> {
-    use serde_yaml::Value as Y;
-    let bad = |what: &str| {
-        ParamError::new(spec.name, format!("expects {}, got {what}", spec.kind.ros_name()))
-    };
-    let describe = |y: &Y| -> String {
-        serde_yaml::to_string(y).unwrap_or_default().trim().to_string()
-    };
-    let num = |y: &Y| -> Option<f64> {
-        match y {
-            Y::Number(n) => n.as_f64(),
-            // accept .nan/.inf spellings only to reject them by the rule below
-            _ => None,
-        }
-    };
-    let v = match spec.kind {
-        Kind::Bool => match y {
-            Y::Bool(b) => Value::Bool(*b),
-            _ => return Err(bad(&describe(y))),
-        },
-        Kind::Int => match y {
-            Y::Number(n) if n.is_i64() => Value::Int(n.as_i64().unwrap_or_default()),
-            _ => return Err(bad(&describe(y))),
-        },
-        Kind::Double => match num(y) {
-            Some(x) => Value::Double(x),
-            None => return Err(bad(&describe(y))),
-        },
-        Kind::Str => match y {
-            Y::String(s) => Value::Str(s.clone()),
-            Y::Null => Value::Str(String::new()),
-            Y::Number(n) => Value::Str(n.to_string()),
-            Y::Bool(b) => Value::Str(b.to_string()),
-            _ => return Err(bad(&describe(y))),
-        },
-        Kind::DoubleArray => match y {
-            Y::Sequence(s) => {
-                let mut out = Vec::with_capacity(s.len());
-                for e in s {
-                    out.push(num(e).ok_or_else(|| bad(&describe(y)))?);
-                }
-                Value::DoubleArray(out)
-            }
-            _ => return Err(bad(&describe(y))),
-        },
-        Kind::StrArray => match y {
-            Y::Sequence(s) => {
-                let mut out = Vec::with_capacity(s.len());
-                for e in s {
-                    match e {
-                        Y::String(x) => out.push(x.clone()),
-                        _ => return Err(bad(&describe(y))),
-                    }
-                }
-                Value::StrArray(out)
-            }
-            _ => return Err(bad(&describe(y))),
-        },
-    };
-    check(spec, &v)?;
-    Ok(v)
-}
-
-/// Applies `spec.check` to a typed value.
-pub fn check(spec: &Spec, v: &Value) -> Result<(), ParamError> {
-    let in_rule = |x: f64| -> bool {
-        match spec.check {
-            Check::Range(a, b) => x.is_finite() && x >= a && x <= b,
-            Check::Above(a, b) => x.is_finite() && x > a && x <= b,
-            _ => x.is_finite(),
-        }
-    };
-    let fail = |shown: String| {
-        ParamError::new(spec.name, format!("{shown} is outside the allowed range {}", spec.check))
-    };
-    match v {
-        Value::Double(x) if !in_rule(*x) => return Err(fail(format!("{x}"))),
-        Value::Int(i) if !in_rule(*i as f64) => return Err(fail(format!("{i}"))),
-        Value::DoubleArray(xs) => {
-            for (k, x) in xs.iter().enumerate() {
-                if !in_rule(*x) {
-                    return Err(fail(format!("element {k} = {x}")));
-                }
-            }
-        }
-        Value::Str(s) => match spec.check {
-            Check::OneOf(opts) if !opts.contains(&s.as_str()) => {
-                return Err(ParamError::new(
-                    spec.name,
-                    format!("\"{s}\" is not allowed; expected {}", spec.check),
-                ))
-            }
-            Check::NonEmpty if s.is_empty() => {
-                return Err(ParamError::new(spec.name, "must not be empty"))
-            }
-            _ => {}
-        },
-        _ => {}
-    }
-    Ok(())
-}
-
-/// Parses `text` (a YAML scalar or flow sequence, as after `:=`) for `spec`.
-pub fn parse_literal(spec: &Spec, text: &str) -> Result<Value, ParamError> {
-    let y: serde_yaml::Value = serde_yaml::from_str(text)
-        .unwrap_or_else(|_| serde_yaml::Value::String(text.to_string()));
-    coerce(spec, &y)
-}
+pub use ::params::{check, coerce, markdown, parse_literal, yaml_file, Check, Kind, ParamError, Spec, Value, Values};
 
 /// What `--ros-args` carried (plus everything outside it in `other`).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -464,22 +160,6 @@ fn expand(ns: &str, node: &str, name: &str) -> String {
     }
 }
 
-fn flatten(prefix: &str, y: &serde_yaml::Value, out: &mut Vec<(String, serde_yaml::Value)>) {
-    match y {
-        serde_yaml::Value::Mapping(m) => {
-            for (k, v) in m {
-                let k = match k {
-                    serde_yaml::Value::String(s) => s.clone(),
-                    other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
-                };
-                let name = if prefix.is_empty() { k } else { format!("{prefix}.{k}") };
-                flatten(&name, v, out);
-            }
-        }
-        _ => out.push((prefix.to_string(), y.clone())),
-    }
-}
-
 /// Reads one ROS 2 parameter file and returns the flattened parameters that apply to
 /// the node `fqn` (e.g. `/arm1/hybrid_smc_controller`), in file order.
 pub fn read_params_file(path: &Path, fqn: &str) -> Result<Vec<(String, serde_yaml::Value)>, ParamError> {
@@ -517,84 +197,32 @@ pub fn read_params_file(path: &Path, fqn: &str) -> Result<Vec<(String, serde_yam
             reason: "missing 'ros__parameters:' under the node name".into(),
             origin: src.clone(),
         })?;
-        flatten("", rp, &mut out);
+        ::params::flatten("", rp, &mut out);
     }
     Ok(out)
 }
 
-/// Resolves all parameters of `table` for node `fqn` from the command line.
-/// `src_hint` names the context in messages.
-pub fn resolve(table: &[Spec], args: &RosArgs, fqn: &str, _src_hint: &str) -> Result<Values, ParamError> {
-    let mut vals = BTreeMap::new();
-    let find = |name: &str| -> Result<&Spec, ParamError> {
-        table.iter().find(|s| s.name == name).ok_or_else(|| {
-            let mut near: Vec<&str> = table
-                .iter()
-                .map(|s| s.name)
-                .filter(|n| {
-                    let last = name.rsplit('.').next().unwrap_or(name);
-                    n.contains(last) || last.contains(n.rsplit('.').next().unwrap_or(n))
-                })
-                .collect();
-            near.truncate(4);
-            let hint = if near.is_empty() {
-                "see --print-params for the list".to_string()
-            } else {
-                format!("did you mean {}?", near.join(", "))
-            };
-            ParamError::new(name, format!("unknown parameter ({hint})"))
-        })
-    };
-    for s in table {
-        let y: serde_yaml::Value = serde_yaml::from_str(s.default)
-            .map_err(|e| ParamError::new(s.name, format!("internal: bad default: {e}")))?;
-        vals.insert(s.name.to_string(), coerce(s, &y).map_err(|e| e.from_src("table default"))?);
-    }
+/// Resolves all parameters of `table` for node `fqn` from the command line: table
+/// defaults → each `--params-file` in order → each `-p name:=value` (later wins, as in
+/// rcl). Any unknown name, wrong type or value outside its rule is an error naming the
+/// parameter, the allowed range and the source.
+pub fn resolve(table: &'static [Spec], args: &RosArgs, fqn: &str) -> Result<Values, ParamError> {
+    let mut vals = Values::defaults(table)?;
     for f in &args.params_files {
         let src = f.display().to_string();
         for (name, y) in read_params_file(f, fqn)? {
             // parameters every ROS 2 node has; accepted and ignored if not in the table
-            if (name == "use_sim_time" || name == "qos_overrides") && find(&name).is_err() {
+            let builtin = name == "use_sim_time" || name == "qos_overrides" || name.starts_with("qos_overrides.");
+            if builtin && vals.spec(&name).is_err() {
                 continue;
             }
-            if name.starts_with("qos_overrides.") {
-                continue;
-            }
-            let spec = find(&name).map_err(|e| e.from_src(&src))?;
-            vals.insert(name.clone(), coerce(spec, &y).map_err(|e| e.from_src(&src))?);
+            vals.set_yaml(&name, &y, &src)?;
         }
     }
     for (name, text) in &args.params {
-        let spec = find(name).map_err(|e| e.from_src("-p"))?;
-        vals.insert(name.clone(), parse_literal(spec, text).map_err(|e| e.from_src("-p"))?);
+        vals.set_literal(name, text, "-p")?;
     }
-    Ok(Values(vals))
-}
-
-/// The table as a markdown table (for `--print-params` and the docs).
-pub fn markdown(table: &[Spec]) -> String {
-    let mut s = String::from("| parameter | type | default | allowed | runtime | description |\n|---|---|---|---|---|---|\n");
-    for p in table {
-        s.push_str(&format!(
-            "| `{}` | {} | `{}` | {} | {} | {} |\n",
-            p.name,
-            p.kind.ros_name(),
-            p.default,
-            p.check.to_string().replace('|', "\\|"),
-            if p.dynamic { "yes" } else { "no" },
-            p.doc.replace('|', "\\|")
-        ));
-    }
-    s
-}
-
-/// The table as a ROS 2 parameter file with defaults (for `--print-params-yaml`).
-pub fn yaml_file(node: &str, table: &[Spec]) -> String {
-    let mut s = format!("{node}:\n  ros__parameters:\n");
-    for p in table {
-        s.push_str(&format!("    # {} ({}, {})\n    {}: {}\n", p.doc, p.kind.ros_name(), p.check, p.name, p.default));
-    }
-    s
+    Ok(vals)
 }
 
 /// Converts to ros2-client's parameter value.
@@ -631,11 +259,12 @@ pub fn from_ros(spec: &Spec, v: &ros2_client::ParameterValue) -> Result<Value, P
 mod tests {
     use super::*;
 
+    use ::params::Len;
     const T: &[Spec] = &[
-        Spec { name: "rate_hz", kind: Kind::Double, default: "1000.0", check: Check::Range(10.0, 20000.0), dynamic: false, doc: "rate" },
-        Spec { name: "mode", kind: Kind::Str, default: "realtime", check: Check::OneOf(&["realtime", "lockstep"]), dynamic: false, doc: "mode" },
-        Spec { name: "gains.k", kind: Kind::DoubleArray, default: "[1.0, 2.0]", check: Check::Range(0.0, 100.0), dynamic: true, doc: "k" },
-        Spec { name: "n", kind: Kind::Int, default: "3", check: Check::Range(1.0, 8.0), dynamic: false, doc: "n" },
+        Spec { name: "rate_hz", kind: Kind::Double, default: "1000.0", check: Check::closed(10.0, 20000.0), len: Len::Any, unit: "Hz", live: false, doc: "rate" },
+        Spec { name: "mode", kind: Kind::Str, default: "realtime", check: Check::OneOf(&["realtime", "lockstep"]), len: Len::Any, unit: "", live: false, doc: "mode" },
+        Spec { name: "gains.k", kind: Kind::DoubleArray, default: "[1.0, 2.0]", check: Check::closed(0.0, 100.0), len: Len::Any, unit: "", live: true, doc: "k" },
+        Spec { name: "n", kind: Kind::Int, default: "3", check: Check::closed(1.0, 8.0), len: Len::Any, unit: "", live: false, doc: "n" },
     ];
     fn args(v: &[&str]) -> RosArgs {
         RosArgs::parse(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()
@@ -643,7 +272,7 @@ mod tests {
 
     #[test]
     fn defaults_and_overrides() {
-        let v = resolve(T, &args(&["--ros-args", "-p", "rate_hz:=500", "-p", "gains.k:=[3, 4.5]"]), "/x", "").unwrap();
+        let v = resolve(T, &args(&["--ros-args", "-p", "rate_hz:=500", "-p", "gains.k:=[3, 4.5]"]), "/x").unwrap();
         assert_eq!(v.get("rate_hz"), Some(&Value::Double(500.0)));
         assert_eq!(v.get("gains.k"), Some(&Value::DoubleArray(vec![3.0, 4.5])));
         assert_eq!(v.get("mode"), Some(&Value::Str("realtime".into())));
@@ -651,16 +280,16 @@ mod tests {
 
     #[test]
     fn out_of_range_names_parameter_and_range() {
-        let e = resolve(T, &args(&["--ros-args", "-p", "rate_hz:=5"]), "/x", "").unwrap_err();
+        let e = resolve(T, &args(&["--ros-args", "-p", "rate_hz:=5"]), "/x").unwrap_err();
         assert_eq!(e.param, "rate_hz");
         assert!(e.to_string().contains("[10, 20000]"), "{e}");
-        let e = resolve(T, &args(&["--ros-args", "-p", "mode:=fast"]), "/x", "").unwrap_err();
+        let e = resolve(T, &args(&["--ros-args", "-p", "mode:=fast"]), "/x").unwrap_err();
         assert!(e.to_string().contains("realtime | lockstep"), "{e}");
-        let e = resolve(T, &args(&["--ros-args", "-p", "gains.k:=[1, .nan]"]), "/x", "").unwrap_err();
+        let e = resolve(T, &args(&["--ros-args", "-p", "gains.k:=[1, .nan]"]), "/x").unwrap_err();
         assert!(e.to_string().contains("element 1"), "{e}");
-        let e = resolve(T, &args(&["--ros-args", "-p", "n:=2.5"]), "/x", "").unwrap_err();
+        let e = resolve(T, &args(&["--ros-args", "-p", "n:=2.5"]), "/x").unwrap_err();
         assert!(e.to_string().contains("expects int"), "{e}");
-        let e = resolve(T, &args(&["--ros-args", "-p", "rate:=5"]), "/x", "").unwrap_err();
+        let e = resolve(T, &args(&["--ros-args", "-p", "rate:=5"]), "/x").unwrap_err();
         assert!(e.to_string().contains("unknown parameter"), "{e}");
     }
 
@@ -671,12 +300,12 @@ mod tests {
         let f = dir.join("p.yaml");
         std::fs::write(&f, "/**:\n  ros__parameters:\n    rate_hz: 200.0\nctl:\n  ros__parameters:\n    gains:\n      k: [7.0]\nother:\n  ros__parameters:\n    rate_hz: 1.0\n").unwrap();
         let a = args(&["--ros-args", "--params-file", f.to_str().unwrap(), "-p", "n:=4"]);
-        let v = resolve(T, &a, "/arm1/ctl", "").unwrap();
+        let v = resolve(T, &a, "/arm1/ctl").unwrap();
         assert_eq!(v.get("rate_hz"), Some(&Value::Double(200.0)));
         assert_eq!(v.get("gains.k"), Some(&Value::DoubleArray(vec![7.0])));
         assert_eq!(v.get("n"), Some(&Value::Int(4)));
         std::fs::write(&f, "ctl:\n  ros__parameters:\n    rate_hz: 0.5\n").unwrap();
-        let e = resolve(T, &a, "/ctl", "").unwrap_err();
+        let e = resolve(T, &a, "/ctl").unwrap_err();
         assert!(e.to_string().contains("p.yaml"), "{e}");
     }
 
@@ -733,7 +362,7 @@ impl ParamRules {
 
     /// May `name` change at run time?
     fn is_live(&self, spec: &Spec) -> bool {
-        spec.dynamic && self.live.is_some()
+        spec.live && self.live.is_some()
     }
 
     /// The validator: may `name` take `v` now?
@@ -743,7 +372,7 @@ impl ParamRules {
         };
         let x = from_ros(spec, v).map_err(|e| e.to_string())?;
         match &self.live {
-            Some(l) if spec.dynamic => l.check(name, &x).map_err(|e| format!("parameter '{name}': {e}")),
+            Some(l) if spec.live => l.check(name, &x).map_err(|e| format!("parameter '{name}': {e}")),
             _ if self.start.get(name) == Some(&x) => Ok(()), // the declaration itself
             _ => Err(format!("parameter '{name}' is applied at start only; restart with -p {name}:=...")),
         }
@@ -752,7 +381,7 @@ impl ParamRules {
     /// The set action: hands an accepted value over.
     pub fn apply(&self, name: &str, v: &ros2_client::ParameterValue) -> Result<(), String> {
         match (&self.live, self.spec(name)) {
-            (Some(l), Some(spec)) if spec.dynamic => {
+            (Some(l), Some(spec)) if spec.live => {
                 let x = from_ros(spec, v).map_err(|e| e.to_string())?;
                 l.apply(name, &x)
             }
@@ -766,7 +395,7 @@ impl ParamRules {
         let Some(l) = &self.live else { return Ok(()) };
         let mut live = Vec::new();
         for (name, v) in changes {
-            if let Some(spec) = self.spec(name).filter(|s| s.dynamic) {
+            if let Some(spec) = self.spec(name).filter(|s| s.live) {
                 live.push((name.as_str(), from_ros(spec, v).map_err(|e| e.to_string())?));
             }
         }
@@ -808,17 +437,26 @@ impl ParamRules {
         let Some(spec) = self.spec(name) else {
             return ParameterDescriptor::from_value(name, v);
         };
+        // ROS ranges are closed: an open end is given as text only
         let range = match (spec.kind, spec.check) {
-            (Kind::Double | Kind::DoubleArray, Check::Range(a, b)) => NumericRange::FloatingPointRange { from_value: a, to_value: b, step: 0.0 },
-            (Kind::Int, Check::Range(a, b)) => NumericRange::IntegerRange { from_value: a.ceil() as i64, to_value: b.floor() as i64, step: 0 },
+            (Kind::Double | Kind::DoubleArray, Check::In(i)) if i.is_closed() => NumericRange::FloatingPointRange { from_value: i.lo, to_value: i.hi, step: 0.0 },
+            (Kind::Int, Check::In(i)) if i.is_closed() => NumericRange::IntegerRange { from_value: i.lo.ceil() as i64, to_value: i.hi.floor() as i64, step: 0 },
             _ => NumericRange::NotSpecified,
         };
         let live = self.is_live(spec);
         let elems = if spec.kind == Kind::DoubleArray { "each element " } else { "" };
-        let additional_constraints = match spec.check {
+        let mut additional_constraints = match spec.check {
             Check::Any => String::new(),
             c => format!("{elems}{c}"),
         };
+        if let Some(l) = spec.len.describe(None) {
+            let sep = if additional_constraints.is_empty() { "" } else { "; " };
+            additional_constraints = format!("{additional_constraints}{sep}{l}");
+        }
+        if !spec.unit.is_empty() {
+            let sep = if additional_constraints.is_empty() { "" } else { "; " };
+            additional_constraints = format!("{additional_constraints}{sep}unit {}", spec.unit);
+        }
         let additional_constraints = if live {
             additional_constraints
         } else {

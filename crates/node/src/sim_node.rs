@@ -33,49 +33,82 @@ use rustdds::mio1::{Events, Interest, Poll, Token};
 
 use crate::dds;
 use crate::msgs::{self, FixedVec, MAX_JOINTS};
-use crate::param_table;
-use crate::params::{self, Check, RosArgs};
+use crate::params::{self, Check, RosArgs, Values};
+use ::params::{param_table, Len};
 use crate::qos;
 use crate::rt::{self, Ticker};
 use crate::trigger_service::TriggerServer;
 
 pub const NODE_NAME: &str = "constrained_arm_sim";
 
+::params::named_enum! {
+    /// How sim time advances.
+    pub enum SimMode {
+        /// 1/rate_hz per wall-clock period (absolute deadlines).
+        #[default]
+        Realtime = "realtime",
+        /// control_period once per received command.
+        Lockstep = "lockstep",
+        /// As realtime without sleeping.
+        Fast = "fast",
+    }
+}
+
+::params::named_enum! {
+    /// The contact model of the plane.
+    pub enum Contact {
+        /// Rigid, λ of either sign (the paper's eq. 14).
+        #[default]
+        Bilateral = "bilateral",
+        /// Rigid, lift-off and landing.
+        Unilateral = "unilateral",
+    }
+}
+
+::params::named_enum! {
+    /// The integrator.
+    pub enum IntegratorKind {
+        #[default]
+        Rk4 = "rk4",
+    }
+}
+
 param_table! {
-    /// Parameters of `constrained_arm_sim` (see `config/sim.yaml`).
+    /// Parameters of `constrained_arm_sim` (see `config/sim.yaml`), also the `sim:`
+    /// section of a `hybrid-smc simulate` scenario.
     pub struct SimParams; pub const SIM_PARAMS;
-    mode: String = "mode", Str, "realtime", Check::OneOf(&["realtime", "lockstep", "fast"]), false, "realtime | lockstep (one control period per received command) | fast";
-    rate_hz: f64 = "rate_hz", Double, "1000.0", Check::Range(1.0, 20000.0), false, "Publish rate in realtime/fast mode (Hz); sim time advances 1/rate_hz per sample";
-    control_period: f64 = "control_period", Double, "0.001", Check::Above(0.0, 1.0), false, "Sim time advanced per command in lockstep mode (s)";
-    lockstep_pace_hz: f64 = "lockstep_pace_hz", Double, "0.0", Check::Range(0.0, 100000.0), false, "Lockstep: at most this many steps per wall-clock second (absolute deadlines; 0 = as fast as the controller answers). For round-trip benchmarks at a given rate";
-    lockstep_timeout: f64 = "lockstep_timeout", Double, "0.05", Check::Above(0.0, 10.0), false, "Lockstep: republish the state if no command arrives within this (s, wall clock)";
-    wait_for_command: bool = "wait_for_command", Bool, "true", Check::Any, false, "Hold time at 0 (publishing) until the first command arrives";
-    command_timeout: f64 = "command_timeout", Double, "0.1", Check::Range(0.0, 10.0), false, "Drive-side command watchdog (realtime mode), as the drives of torque-controlled arms have: no new command for this long (s, wall clock; default 2 × the controller's watchdog.max_age) → gravity-compensated joint hold at the q of the timeout (simulated model, PD gains derived like the controller's hold reaction) until the next command; 0 = off: the last command stays applied indefinitely, like a bare ros2_control forward effort controller (docs/SAFETY.md)";
-    urdf: String = "urdf", Str, "config/arm4dof.urdf", Check::NonEmpty, false, "URDF of the arm";
-    tool_frame: String = "tool_frame", Str, "tool0", Check::NonEmpty, false, "URDF frame of the tool tip";
-    plane_normal: Vec<f64> = "plane.normal", DoubleArray, "[0.0, 0.0, 1.0]", Check::Range(-1.0, 1.0), false, "Plane unit normal (world), from the surface toward the arm";
-    plane_offset: f64 = "plane.offset", Double, "0.05", Check::Range(-10.0, 10.0), false, "Plane offset d (m): Φ = n·p_tool − d";
-    q0: Vec<f64> = "q0", DoubleArray, "[0.0, -0.5, 1.6, -0.1]", Check::Range(-7.0, 7.0), false, "Initial joint positions (rad, URDF order); one joint is adjusted to put the tool on the plane";
-    initial_tool: Vec<f64> = "initial_tool", DoubleArray, "[0.55, 0.0, 1.0]", Check::Range(-10.0, 10.0), false, "Initial tool pose on the plane [x, y, pitch] (m, m, rad), solved by IK from q0 as seed; empty = q0 as given";
-    preload: f64 = "preload", Double, "0.0", Check::Range(0.0, 1e4), false, "Before the first command the arm is held by g(q0) − Jᵀn·preload of the nominal model for one control_period (pressing with `preload` N); 0 = zero torque, no holding phase. The holding torque is published as effort (for start:=measured_effort)";
-    gravity: Vec<f64> = "gravity", DoubleArray, "[0.0, 0.0, -9.81]", Check::Range(-100.0, 100.0), false, "Gravity (world, m/s²)";
-    dt: f64 = "dt", Double, "0.0001", Check::Above(0.0, 0.01), false, "Integration step (s)";
-    integrator: String = "integrator", Str, "rk4", Check::OneOf(&["rk4"]), false, "Integrator";
-    contact: String = "contact", Str, "bilateral", Check::OneOf(&["bilateral", "unilateral"]), false, "Contact model";
-    seed: i64 = "seed", Int, "0", Check::Range(0.0, 1e15), false, "Sensor-noise seed";
-    mass_scale: f64 = "plant.mass_scale", Double, "1.0", Check::Above(0.0, 10.0), false, "Plant mass scale vs the URDF (model uncertainty)";
-    inertia_scale: f64 = "plant.inertia_scale", Double, "1.0", Check::Above(0.0, 10.0), false, "Plant inertia scale vs the URDF";
-    viscous: Vec<f64> = "plant.viscous", DoubleArray, "[]", Check::Range(0.0, 1e3), false, "Viscous joint friction (N·m·s/rad) per joint; empty = none";
-    coulomb: Vec<f64> = "plant.coulomb", DoubleArray, "[]", Check::Range(0.0, 1e3), false, "Coulomb joint friction (N·m) per joint; empty = none";
-    coulomb_smoothing: f64 = "plant.coulomb_smoothing", Double, "0.05", Check::Above(0.0, 100.0), false, "tanh smoothing velocity of Coulomb friction (rad/s)";
-    landing_tol: f64 = "landing_tolerance", Double, "0.000001", Check::Above(0.0, 0.1), false, "Unilateral contact: landing tolerance on Φ (m)";
-    q_noise: f64 = "sensors.q_noise_std", Double, "0.0", Check::Range(0.0, 1.0), false, "Joint position noise std (rad)";
-    v_noise: f64 = "sensors.v_noise_std", Double, "0.0", Check::Range(0.0, 10.0), false, "Joint velocity noise std (rad/s)";
-    f_noise: f64 = "sensors.force_noise_std", Double, "0.0", Check::Range(0.0, 100.0), false, "Force noise std (N)";
-    delay: f64 = "sensors.delay_s", Double, "0.0", Check::Range(0.0, 1.0), false, "Measurement delay (s)";
-    sensor_rpy: Vec<f64> = "sensors.sensor_rpy", DoubleArray, "[0.0, 0.0, 0.0]", Check::Range(-7.0, 7.0), false, "tool_R_sensor, URDF roll-pitch-yaw (rad)";
-    sensor_frame_id: String = "sensor_frame_id", Str, "ft_sensor", Check::NonEmpty, false, "header.frame_id of /wrench";
-    publish_clock: bool = "publish_clock", Bool, "true", Check::Any, false, "Publish /clock (sim time)";
+    mode: SimMode = "mode", Str, "realtime", Check::OneOf(SimMode::NAMES), Len::Any, "", false, "realtime | lockstep (one control period per received command) | fast";
+    rate_hz: f64 = "rate_hz", Double, "1000.0", Check::closed(1.0, 20000.0), Len::Any, "Hz", false, "Publish rate in realtime/fast mode; sim time advances 1/rate_hz per sample";
+    control_period: f64 = "control_period", Double, "0.001", Check::open_closed(0.0, 1.0), Len::Any, "s", false, "Sim time advanced per command in lockstep mode";
+    lockstep_pace_hz: f64 = "lockstep_pace_hz", Double, "0.0", Check::closed(0.0, 100000.0), Len::Any, "Hz", false, "Lockstep: at most this many steps per wall-clock second (absolute deadlines; 0 = as fast as the controller answers). For round-trip benchmarks at a given rate";
+    lockstep_timeout: f64 = "lockstep_timeout", Double, "0.05", Check::open_closed(0.0, 10.0), Len::Any, "s", false, "Lockstep: republish the state if no command arrives within this (wall clock)";
+    wait_for_command: bool = "wait_for_command", Bool, "true", Check::Any, Len::Any, "", false, "Hold time at 0 (publishing) until the first command arrives";
+    command_timeout: f64 = "command_timeout", Double, "0.1", Check::closed(0.0, 10.0), Len::Any, "s", false, "Drive-side command watchdog (realtime mode), as the drives of torque-controlled arms have: no new command for this long (wall clock; default 2 × the controller's watchdog.max_age) → gravity-compensated joint hold at the q of the timeout (simulated model, PD gains derived like the controller's hold reaction, arm::hold) until the next command; 0 = off: the last command stays applied indefinitely, like a bare ros2_control forward effort controller (docs/SAFETY.md)";
+    urdf: String = "urdf", Str, "config/arm4dof.urdf", Check::NonEmpty, Len::Any, "", false, "URDF of the arm";
+    tool_frame: String = "tool_frame", Str, "tool0", Check::NonEmpty, Len::Any, "", false, "URDF frame of the tool tip";
+    plane_normal: Vec<f64> = "plane.normal", DoubleArray, "[0.0, 0.0, 1.0]", Check::closed(-1.0, 1.0), Len::Exactly(3), "", false, "Plane unit normal (world), from the surface toward the arm";
+    plane_offset: f64 = "plane.offset", Double, "0.05", Check::closed(-10.0, 10.0), Len::Any, "m", false, "Plane offset d: Φ = n·p_tool − d";
+    q0: Vec<f64> = "q0", DoubleArray, "[0.0, -0.5, 1.6, -0.1]", Check::closed(-7.0, 7.0), Len::Joints, "rad", false, "Initial joint positions (URDF order); one joint is adjusted to put the tool on the plane";
+    initial_tool: Vec<f64> = "initial_tool", DoubleArray, "[0.55, 0.0, 1.0]", Check::closed(-10.0, 10.0), Len::ExactlyOrEmpty(3), "m, m, rad", false, "Initial tool pose on the plane [x, y, pitch], solved by IK (arm::ik) from q0 as seed; empty = q0 as given";
+    preload: f64 = "preload", Double, "0.0", Check::closed(0.0, 1e4), Len::Any, "N", false, "Before the first command the arm is held by g(q0) − Jᵀn·preload of the nominal model for one control_period (pressing with `preload` N, sim::holding_torque); 0 = zero torque, no holding phase. The holding torque is published as effort (for start:=measured_effort)";
+    gravity: Vec<f64> = "gravity", DoubleArray, "[0.0, 0.0, -9.81]", Check::closed(-100.0, 100.0), Len::Exactly(3), "m/s²", false, "Gravity (world)";
+    dt: f64 = "dt", Double, "0.0001", Check::open_closed(0.0, 0.01), Len::Any, "s", false, "Integration step";
+    integrator: IntegratorKind = "integrator", Str, "rk4", Check::OneOf(IntegratorKind::NAMES), Len::Any, "", false, "Integrator";
+    contact: Contact = "contact", Str, "bilateral", Check::OneOf(Contact::NAMES), Len::Any, "", false, "Contact model";
+    seed: i64 = "seed", Int, "0", Check::closed(0.0, 1e15), Len::Any, "", false, "Sensor-noise seed";
+    mass_scale: f64 = "plant.mass_scale", Double, "1.0", Check::open_closed(0.0, 10.0), Len::Any, "", false, "Plant mass scale vs the URDF (model uncertainty)";
+    inertia_scale: f64 = "plant.inertia_scale", Double, "1.0", Check::open_closed(0.0, 10.0), Len::Any, "", false, "Plant inertia scale vs the URDF";
+    viscous: Vec<f64> = "plant.viscous", DoubleArray, "[]", Check::closed(0.0, 1e3), Len::JointsOrEmpty, "N·m·s/rad", false, "Viscous joint friction per joint; empty = none";
+    coulomb: Vec<f64> = "plant.coulomb", DoubleArray, "[]", Check::closed(0.0, 1e3), Len::JointsOrEmpty, "N·m", false, "Coulomb joint friction per joint; empty = none";
+    coulomb_smoothing: f64 = "plant.coulomb_smoothing", Double, "0.05", Check::open_closed(0.0, 100.0), Len::Any, "rad/s", false, "tanh smoothing velocity of Coulomb friction";
+    landing_tol: f64 = "landing_tolerance", Double, "0.000001", Check::open_closed(0.0, 0.1), Len::Any, "m", false, "Unilateral contact: landing tolerance on Φ";
+    q_noise: f64 = "sensors.q_noise_std", Double, "0.0", Check::closed(0.0, 1.0), Len::Any, "rad", false, "Joint position noise std";
+    v_noise: f64 = "sensors.v_noise_std", Double, "0.0", Check::closed(0.0, 10.0), Len::Any, "rad/s", false, "Joint velocity noise std";
+    f_noise: f64 = "sensors.force_noise_std", Double, "0.0", Check::closed(0.0, 100.0), Len::Any, "N", false, "Force noise std";
+    delay: f64 = "sensors.delay_s", Double, "0.0", Check::closed(0.0, 1.0), Len::Any, "s", false, "Measurement delay";
+    sensor_rpy: Vec<f64> = "sensors.sensor_rpy", DoubleArray, "[0.0, 0.0, 0.0]", Check::closed(-7.0, 7.0), Len::Exactly(3), "rad", false, "tool_R_sensor, URDF roll-pitch-yaw";
+    sensor_frame_id: String = "sensor_frame_id", Str, "ft_sensor", Check::NonEmpty, Len::Any, "", false, "header.frame_id of /wrench";
+    publish_clock: bool = "publish_clock", Bool, "true", Check::Any, Len::Any, "", false, "Publish /clock (sim time)";
 }
 
 fn usage() -> String {
@@ -85,9 +118,9 @@ fn usage() -> String {
     )
 }
 
-/// The command line resolved: ROS arguments, typed parameters, and the values (declared
+/// The command line resolved: ROS arguments, and every parameter's value (declared
 /// on the node, so the parameter services list and describe them).
-pub fn configure(args: &[String]) -> Result<(RosArgs, SimParams, params::Values), (String, u8)> {
+pub fn configure(args: &[String]) -> Result<(RosArgs, Values), (String, u8)> {
     let ra = RosArgs::parse(args).map_err(|e| (format!("{e}\n{}", usage()), 2))?;
     for o in &ra.other {
         match o.as_str() {
@@ -98,56 +131,44 @@ pub fn configure(args: &[String]) -> Result<(RosArgs, SimParams, params::Values)
         }
     }
     let fqn = crate::controller::fqn(&ra, NODE_NAME);
-    let vals = params::resolve(SIM_PARAMS, &ra, &fqn, "").map_err(|e| (e.to_string(), 2))?;
-    let p = SimParams::from_values(&vals).map_err(|e| (e.to_string(), 2))?;
-    Ok((ra, p, vals))
+    let vals = params::resolve(SIM_PARAMS, &ra, &fqn).map_err(|e| (e.to_string(), 2))?;
+    Ok((ra, vals))
 }
 
-/// q0, or the IK solution for `initial_tool` seeded with q0.
-pub fn initial_q(p: &SimParams, model: &arm::Model, plane: &arm::Plane) -> Result<Vec<f64>, String> {
-    let mut q = p.q0.clone();
-    if p.initial_tool.is_empty() {
-        return Ok(q);
-    }
-    if p.initial_tool.len() != 3 {
-        return Err(format!("parameter 'initial_tool': needs [x, y, pitch], got {} values", p.initial_tool.len()));
-    }
-    let mut data = arm::Data::new(model);
-    let t = [p.initial_tool[0], p.initial_tool[1], p.initial_tool[2]];
-    hybrid::ik::solve(model, &mut data, plane, t, &mut q).map_err(|e| format!("parameter 'initial_tool' {t:?}: inverse kinematics failed: {e}"))?;
-    Ok(q)
+/// The simulated plant as configured: the nominal model (URDF with gravity), the
+/// simulator reset to the start pose, and the torque that holds it there.
+pub struct Plant {
+    pub p: SimParams,
+    pub model: arm::Model,
+    pub plane: arm::Plane,
+    pub simu: sim::Simulator,
+    pub q0: Vec<f64>,
+    /// g(q0) − Jᵀ·preload (`sim::holding_torque`): applied for one control period before
+    /// the first command when `preload` > 0, and published as the effort.
+    pub hold_tau: Vec<f64>,
 }
 
-pub fn build_sim(p: &SimParams) -> Result<(arm::Model, sim::Simulator, Vec<f64>), String> {
+/// The plant from the sim parameters (the node's and `hybrid-smc simulate`'s): checks
+/// the values against the URDF, solves the start pose (`arm::ik` from q0 for
+/// `initial_tool`), builds and resets the simulator. Depends on `arm` and `sim` only.
+pub fn build_plant(values: &Values) -> Result<Plant, String> {
+    let p = SimParams::from_values(values).map_err(|e| e.to_string())?;
     let model = crate::controller::load_model(&p.urdf, &p.tool_frame)?;
-    if p.gravity.len() != 3 {
-        return Err("parameter 'gravity': needs 3 elements".into());
-    }
-    let model = model.with_gravity(Vector3::new(p.gravity[0], p.gravity[1], p.gravity[2]));
     let n = model.nv();
     if n > MAX_JOINTS {
         return Err(format!("parameter 'urdf': {n} joints > {MAX_JOINTS}"));
     }
-    if p.q0.len() != n {
-        return Err(format!("parameter 'q0': has {} values, the URDF has {n} joints {:?}", p.q0.len(), model.joint_names()));
-    }
-    if p.plane_normal.len() != 3 || p.sensor_rpy.len() != 3 {
-        return Err("parameter 'plane.normal' / 'sensors.sensor_rpy': need 3 elements".into());
-    }
+    values.check_lengths(n).map_err(|e| e.to_string())?;
+    let model = model.with_gravity(Vector3::new(p.gravity[0], p.gravity[1], p.gravity[2]));
     let plane = arm::Plane::new(Vector3::new(p.plane_normal[0], p.plane_normal[1], p.plane_normal[2]), p.plane_offset)
         .map_err(|e| format!("parameter 'plane.normal': {e}"))?;
     let mut cfg = sim::SimConfig { dt: p.dt, seed: p.seed as u64, ..Default::default() };
-    cfg.contact = match p.contact.as_str() {
-        "unilateral" => sim::ContactModel::Unilateral { landing_tolerance_m: p.landing_tol },
-        _ => sim::ContactModel::Bilateral,
+    cfg.contact = match p.contact {
+        Contact::Unilateral => sim::ContactModel::Unilateral { landing_tolerance_m: p.landing_tol },
+        Contact::Bilateral => sim::ContactModel::Bilateral,
     };
     cfg.plant.mass_scale = p.mass_scale;
     cfg.plant.inertia_scale = p.inertia_scale;
-    for (name, v) in [("plant.viscous", &p.viscous), ("plant.coulomb", &p.coulomb)] {
-        if !v.is_empty() && v.len() != n {
-            return Err(format!("parameter '{name}': has {} values, expected {n} (or empty)", v.len()));
-        }
-    }
     if !p.viscous.is_empty() {
         cfg.plant.viscous = p.viscous.clone();
     }
@@ -160,16 +181,25 @@ pub fn build_sim(p: &SimParams) -> Result<(arm::Model, sim::Simulator, Vec<f64>)
     cfg.sensors.force_noise_std = p.f_noise;
     cfg.sensors.delay_s = p.delay;
     cfg.sensors.sensor_frame_rotation_rpy = [p.sensor_rpy[0], p.sensor_rpy[1], p.sensor_rpy[2]];
-    let q0 = initial_q(p, &model, &plane)?;
-    let mut s = sim::Simulator::new(&model, plane, cfg).map_err(|e| format!("simulator: {e}"))?;
-    s.reset(&q0, &vec![0.0; n]).map_err(|e| format!("parameter 'q0': {e}"))?;
-    Ok((model, s, q0))
+    let mut q0 = p.q0.clone();
+    let mut data = arm::Data::new(&model);
+    if p.initial_tool.len() == 3 {
+        let t = [p.initial_tool[0], p.initial_tool[1], p.initial_tool[2]];
+        arm::ik::solve(&model, &mut data, &plane, t, &mut q0).map_err(|e| format!("parameter 'initial_tool' {t:?}: inverse kinematics failed: {e}"))?;
+    }
+    let mut simu = sim::Simulator::new(&model, plane, cfg).map_err(|e| format!("simulator: {e}"))?;
+    simu.reset(&q0, &vec![0.0; n]).map_err(|e| format!("parameter 'q0': {e}"))?;
+    let mut hold_tau = vec![0.0; n];
+    if p.preload > 0.0 {
+        sim::holding_torque(&model, &mut data, &plane, &q0, p.preload, &mut hold_tau);
+    }
+    Ok(Plant { p, model, plane, simu, q0, hold_tau })
 }
 
 pub fn sim_main(args: Vec<String>) -> ExitCode {
     rt::set_default_thread_stack();
     crate::init_logging();
-    let (ra, p, vals) = match configure(&args) {
+    let (ra, vals) = match configure(&args) {
         Ok(x) => x,
         Err((msg, code)) => {
             if code == 0 {
@@ -181,14 +211,14 @@ pub fn sim_main(args: Vec<String>) -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    let (model, simu, q0) = match build_sim(&p) {
+    let plant = match build_plant(&vals) {
         Ok(x) => x,
         Err(m) => {
             eprintln!("hybrid-smc sim: {m}");
             return ExitCode::from(2);
         }
     };
-    match run(ra, p, vals, model, simu, q0) {
+    match run(ra, vals, plant) {
         Ok(()) => ExitCode::SUCCESS,
         Err(m) => {
             eprintln!("hybrid-smc sim: {m}");
@@ -269,7 +299,8 @@ struct Pubs {
     clock: Publisher<msgs::Clock>,
 }
 
-fn run(ra: RosArgs, p: SimParams, vals: params::Values, model: arm::Model, mut simu: sim::Simulator, q0: Vec<f64>) -> Result<(), String> {
+fn run(ra: RosArgs, vals: Values, plant: Plant) -> Result<(), String> {
+    let Plant { p, model, mut simu, q0, hold_tau, .. } = plant;
     let name = ra.node_name(NODE_NAME).to_string();
     // every parameter declared (list/get/describe); changes refused: applied at start only
     let rules = params::ParamRules::new(SIM_PARAMS, &vals, None);
@@ -302,7 +333,7 @@ fn run(ra: RosArgs, p: SimParams, vals: params::Values, model: arm::Model, mut s
     let mut cmds = CmdIn { sub: cmd_sub, n, seq: 0, last: Cmd::default(), rejected: 0, transit: rt::Hist::new(), handoff: rt::Hist::new() };
     let mut poll = Poll::new().map_err(|e| format!("mio poll: {e}"))?;
     let mut events = Events::with_capacity(8);
-    if p.mode == "lockstep" {
+    if p.mode == SimMode::Lockstep {
         poll.registry().register(&mut cmds.sub, Token(0), Interest::READABLE).map_err(|e| format!("mio register: {e}"))?;
     }
     let reset_req = Arc::new(AtomicBool::new(false));
@@ -319,20 +350,11 @@ fn run(ra: RosArgs, p: SimParams, vals: params::Values, model: arm::Model, mut s
     };
 
     let mut meas = sim::Measurement::new(n);
-    let mut tau = vec![0.0; n];
+    let mut tau = hold_tau.clone();
     if p.preload > 0.0 {
         // holding phase, as `hybrid-smc simulate` does it
-        let mut data = arm::Data::new(&model);
-        arm::compute_gravity(&model, &mut data, &q0);
-        tau.copy_from_slice(data.gravity_torque.as_slice());
-        arm::compute_tool_jacobian(&model, &mut data, &q0);
-        let (j, nr) = (&data.tool_jacobian, &p.plane_normal);
-        for (c, e) in tau.iter_mut().enumerate() {
-            *e -= (nr[0] * j[(0, c)] + nr[1] * j[(1, c)] + nr[2] * j[(2, c)]) * p.preload;
-        }
         simu.advance(&tau, p.control_period).map_err(|e| format!("holding phase: {e}"))?;
     }
-    let hold_tau = tau.clone();
     let mut js = msgs::JointState {
         header: msgs::Header { stamp: msgs::Time::default(), frame_id: String::new() },
         name: names.clone(),
@@ -361,25 +383,19 @@ fn run(ra: RosArgs, p: SimParams, vals: params::Values, model: arm::Model, mut s
     };
     let mut last_seq = 0u64;
     let mut failures = 0u64;
-    let step_period = if p.mode == "lockstep" { p.control_period } else { 1.0 / p.rate_hz };
+    let step_period = if p.mode == SimMode::Lockstep { p.control_period } else { 1.0 / p.rate_hz };
     let period_ns = (1e9 / p.rate_hz) as i64;
     let mut ticker = Ticker::new(period_ns, rt::now_ns());
-    let mut pace = (p.mode == "lockstep" && p.lockstep_pace_hz > 0.0).then(|| Ticker::new((1e9 / p.lockstep_pace_hz) as i64, rt::now_ns()));
+    let mut pace = (p.mode == SimMode::Lockstep && p.lockstep_pace_hz > 0.0).then(|| Ticker::new((1e9 / p.lockstep_pace_hz) as i64, rt::now_ns()));
     rt::set_timer_slack_1ns();
     let mut started = !p.wait_for_command;
     publish(&mut simu, &mut meas, &tau, &mut js);
     let mut last_log = rt::now_ns();
     // drive-side command watchdog (realtime mode only)
-    let cmd_timeout_ns = if p.mode == "realtime" && p.command_timeout > 0.0 { (p.command_timeout * 1e9) as i64 } else { i64::MAX };
-    let hold_gains = if cmd_timeout_ns < i64::MAX {
-        let mut sc = safety::SafetyConfig { period_s: 1.0 / p.rate_hz, ..Default::default() };
-        sc.hold.bandwidth_rad_s = sc.hold.bandwidth_rad_s.min(0.2 * p.rate_hz);
-        let sup = safety::Supervisor::new(&sc, &model).map_err(|e| format!("command_timeout hold gains: {e}"))?;
-        let (kp, kd) = sup.hold_gains();
-        Some((kp.to_vec(), kd.to_vec()))
-    } else {
-        None
-    };
+    let cmd_timeout_ns = if p.mode == SimMode::Realtime && p.command_timeout > 0.0 { (p.command_timeout * 1e9) as i64 } else { i64::MAX };
+    // the drive's hold: arm::hold, the gains derived as the controller's Hold reaction
+    // derives its defaults (bandwidth 30 rad/s, at most 0.2/T)
+    let hold_gains = (cmd_timeout_ns < i64::MAX).then(|| arm::HoldGains::derive(&model, 30.0f64.min(0.2 * p.rate_hz), &[], &[]));
     let mut hold_data = arm::Data::new(&model);
     let mut last_cmd_ns = rt::now_ns();
     let mut holding = false;
@@ -400,8 +416,8 @@ fn run(ra: RosArgs, p: SimParams, vals: params::Values, model: arm::Model, mut s
             started = !p.wait_for_command;
             publish(&mut simu, &mut meas, &tau, &mut js);
         }
-        let (seq, cmd) = match p.mode.as_str() {
-            "lockstep" => {
+        let (seq, cmd) = match p.mode {
+            SimMode::Lockstep => {
                 let (seq, c) = cmds.wait_newer(&mut poll, &mut events, last_seq, Duration::from_secs_f64(p.lockstep_timeout));
                 if seq == last_seq {
                     publish(&mut simu, &mut meas, &tau, &mut js); // lost sample or no controller yet
@@ -414,11 +430,11 @@ fn run(ra: RosArgs, p: SimParams, vals: params::Values, model: arm::Model, mut s
                 }
                 (seq, c)
             }
-            "fast" => {
+            SimMode::Fast => {
                 std::thread::yield_now();
                 cmds.get()
             }
-            _ => {
+            SimMode::Realtime => {
                 ticker.wait();
                 cmds.get()
             }
@@ -432,17 +448,14 @@ fn run(ra: RosArgs, p: SimParams, vals: params::Values, model: arm::Model, mut s
                 holding = false;
                 tracing::info!("command watchdog: commands are back, hold released");
             }
-        } else if let Some((kp, kd)) = &hold_gains {
+        } else if let Some(gains) = &hold_gains {
             if started && rt::now_ns() - last_cmd_ns > cmd_timeout_ns {
                 if !holding {
                     holding = true;
                     q_hold.copy_from_slice(&meas.q);
                     tracing::warn!(timeout_s = p.command_timeout, q = ?q_hold, "command watchdog: no command, holding the joints (gravity-compensated PD)");
                 }
-                let g = arm::compute_gravity(&model, &mut hold_data, &q_hold);
-                for i in 0..n {
-                    tau[i] = g[i] + kp[i] * (q_hold[i] - meas.q[i]) - kd[i] * meas.v[i];
-                }
+                arm::hold_torque(&model, &mut hold_data, gains, &q_hold, &meas.q, &meas.v, true, &mut tau);
             }
         }
         if started {

@@ -98,17 +98,7 @@ impl Counters {
     }
 }
 
-/// A validated joint sample in model order (fixed size, `Copy`).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct JointSample {
-    pub stamp: f64,
-    pub arrival_ns: i64,
-    pub n: usize,
-    pub q: [f64; MAX_JOINTS],
-    pub v: [f64; MAX_JOINTS],
-    pub effort: [f64; MAX_JOINTS],
-    pub has_effort: bool,
-}
+pub use control::JointSample;
 
 /// Maps a `JointState` onto the model joint order **by name**.
 ///

@@ -204,8 +204,26 @@ impl StampGuard {
 mod tests {
     use super::*;
 
+    /// Test limits (the deployed defaults are the parameter table's, crate `control`).
+    fn lim() -> SetpointLimits {
+        SetpointLimits {
+            force_min: 0.0,
+            force_max: 60.0,
+            workspace: [-1.0, 1.0, -1.0, 1.0],
+            ramp_time_min: 0.0,
+            ramp_time_max: 100.0,
+            max_force_rate: 500.0,
+            max_speed: 1.0,
+            ramp_policy: crate::RampPolicy::Stretch,
+        }
+    }
+
     fn refuse() -> SetpointLimits {
-        SetpointLimits { ramp_policy: crate::RampPolicy::Refuse, ..Default::default() }
+        SetpointLimits { ramp_policy: crate::RampPolicy::Refuse, ..lim() }
+    }
+
+    fn stamps(resync_after: u32) -> StampLimits {
+        StampLimits { max_future_s: 0.5, max_past_s: 1.0, resync_after }
     }
 
     #[test]
@@ -245,8 +263,7 @@ mod tests {
 
     #[test]
     fn stretch_policy_stretches_to_the_binding_limit() {
-        let l = SetpointLimits { max_force_rate: 100.0, max_speed: 0.5, ramp_time_max: 2.0, ..Default::default() };
-        assert_eq!(l.ramp_policy, crate::RampPolicy::Stretch, "stretch is the default");
+        let l = SetpointLimits { max_force_rate: 100.0, max_speed: 0.5, ramp_time_max: 2.0, ..lim() };
         // 40 N: needs 1.875·40/100 = 0.75 s; 0.1 m needs 0.375 s → the force sets it
         let r = l.check_setpoint(10.0, 50.0, [0.5, 0.0], Some([0.6, 0.0]), 0.3).unwrap();
         assert!((r.ramp_time - 0.75).abs() < 1e-12 && r.stretched_by == Some(Counter::SetpointForceRate), "{r:?}");
@@ -268,7 +285,7 @@ mod tests {
 
     #[test]
     fn stamps_backwards_future_past_and_resync() {
-        let mut g = StampGuard::new(StampLimits { max_future_s: 0.5, max_past_s: 1.0, resync_after: 3 });
+        let mut g = StampGuard::new(stamps(3));
         assert_eq!(g.check(f64::NAN, None), Err(Counter::StampNonFinite));
         assert_eq!(g.check(10.0, Some(10.0)), Ok(StampOk::InOrder));
         assert_eq!(g.check(10.6, Some(10.0)), Err(Counter::StampFuture));
@@ -291,7 +308,7 @@ mod tests {
 
     #[test]
     fn resync_zero_never_resyncs() {
-        let mut g = StampGuard::new(StampLimits { resync_after: 0, ..Default::default() });
+        let mut g = StampGuard::new(stamps(0));
         assert_eq!(g.check(5.0, None), Ok(StampOk::InOrder));
         for k in 0..100 {
             assert_eq!(g.check(k as f64 * 0.01, None), Err(Counter::StampBackwards));

@@ -37,9 +37,11 @@ pub mod linalg;
 pub mod ode;
 pub mod rng;
 mod sim;
+pub mod start;
 
 pub use config::{ContactModel, Integrator, PlantConfig, SensorConfig, SimConfig};
 pub use sim::{ContactEvents, Measurement, Simulator, MAX_EVENTS_PER_STEP};
+pub use start::holding_torque;
 
 /// Simulator errors.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

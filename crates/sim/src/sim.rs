@@ -114,16 +114,6 @@ pub struct Simulator {
     energy_ws: RefCell<EnergyWs>,
 }
 
-fn rpy_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
-    let (sr, cr) = rpy[0].sin_cos();
-    let (sp, cp) = rpy[1].sin_cos();
-    let (sy, cy) = rpy[2].sin_cos();
-    let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cr, -sr, 0.0, sr, cr);
-    let ry = Matrix3::new(cp, 0.0, sp, 0.0, 1.0, 0.0, -sp, 0.0, cp);
-    let rz = Matrix3::new(cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0);
-    rz * ry * rx
-}
-
 fn per_joint(name: &str, v: &[f64], urdf: impl Fn(usize) -> f64, n: usize) -> Result<Vec<f64>, SimError> {
     let out: Vec<f64> = match v.len() {
         0 => (0..n).map(urdf).collect(),
@@ -265,7 +255,7 @@ impl Simulator {
             rng: Rng::new(cfg.seed),
             delay: DelayLine::new(width, cap),
             rec: vec![0.0; width],
-            tool_r_sensor: rpy_matrix(s.sensor_frame_rotation_rpy),
+            tool_r_sensor: arm::rpy_matrix(s.sensor_frame_rotation_rpy),
             q_ref: vec![0.0; n],
             energy_ws,
             cfg,

@@ -65,24 +65,13 @@ pub struct Summary {
     /// before the end, and every torque finite.
     pub converged: bool,
     pub controller_rejections: u64,
+    /// Periods in which the safety supervisor was not `running` (contact lost, a
+    /// fault, …): the law's torque was replaced by the supervisor's reaction.
+    pub periods_not_running: u64,
     pub wall_time_s: f64,
 }
 
-/// Threshold of the s1 settling test.
-pub const S1_TOL: f64 = 1e-2;
-
-/// Last index i such that `bad(i)`; settle time = t of the next row.
-fn settle_time(rows: &[Row], bad: impl Fn(&Row) -> bool) -> Option<usize> {
-    let n = rows.len();
-    if n == 0 {
-        return None;
-    }
-    match rows.iter().rposition(bad) {
-        None => Some(0),
-        Some(i) if i + 1 < n => Some(i + 1),
-        Some(_) => None,
-    }
-}
+use control::convergence::{self, settle_index as settle_time, S1_TOL};
 
 pub struct RunInfo {
     pub controller: String,
@@ -94,6 +83,7 @@ pub struct RunInfo {
     pub seed: u64,
     pub contact_threshold_n: f64,
     pub rejections: u64,
+    pub periods_not_running: u64,
     pub wall_time_s: f64,
 }
 
@@ -145,7 +135,7 @@ pub fn summarize(rows: &[Row], info: RunInfo) -> Summary {
     // convergence uses the force band max(5 % of λd, 0.5 N): the force ripple floor at
     // T = 1 ms is ≈ ±0.4 N independent of λd (ALGORITHM.md §5), so 5 % of a 5 N target is
     // below what any setting of K2 reaches; the 5 % settle time is still reported.
-    let band = (0.05 * lam_d).max(0.5);
+    let band = convergence::force_band(lam_d);
     let band_idx = settle_time(rows, |r| !((r.lambda - lam_d).abs() <= band));
     let conv_from = match (s1_idx, band_idx) {
         (Some(a), Some(b)) => Some(a.max(b)),
@@ -160,14 +150,7 @@ pub fn summarize(rows: &[Row], info: RunInfo) -> Summary {
     let lam_max = rows.iter().map(|r| r.lambda).fold(f64::NEG_INFINITY, f64::max);
     let res_max = rows.iter().map(|r| r.residual.abs()).fold(0.0, f64::max);
     let t_end = rows.last().map(|r| r.t).unwrap_or(0.0);
-    let converged = match conv_from {
-        Some(i) => {
-            let t_s = rows[i].t;
-            let window = (0.25 * info.duration_s).min(0.5);
-            t_end - t_s >= window && rows.iter().all(|r| r.tau.iter().all(|x| x.is_finite()))
-        }
-        None => false,
-    };
+    let converged = convergence::converged(conv_from.map(|i| rows[i].t), t_end, info.duration_s) && rows.iter().all(|r| r.tau.iter().all(|x| x.is_finite()));
     Summary {
         controller: info.controller,
         mode: info.mode,
@@ -194,6 +177,7 @@ pub fn summarize(rows: &[Row], info: RunInfo) -> Summary {
         constraint_residual_max_m: res_max,
         converged,
         controller_rejections: info.rejections,
+        periods_not_running: info.periods_not_running,
         wall_time_s: info.wall_time_s,
     }
 }
@@ -213,6 +197,7 @@ mod tests {
             seed: 0,
             contact_threshold_n: 0.5,
             rejections: 0,
+            periods_not_running: 0,
             wall_time_s: 0.0,
         }
     }

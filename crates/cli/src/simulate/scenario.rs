@@ -1,75 +1,47 @@
-//! Scenario file (YAML): the arm, the plane, the start, the controller, the setpoint and
-//! the simulated plant. Paths are relative to the scenario file's directory.
+//! Scenario file (YAML): what a closed-loop run is made of, in the two nodes' own
+//! vocabularies — `controller:` holds parameters of `hybrid_smc_controller` (the table
+//! of crate `control`, as in config/controller.yaml) and `sim:` parameters of
+//! `constrained_arm_sim` (as in config/sim.yaml), so `simulate` and the demo configure
+//! the deployed programs with the same declarations and no translation. Plus what only
+//! a simulation has: `duration_s`, a `description`, and optionally a `target` the
+//! setpoint topics cannot express (circle, polyline), sent before the first period.
+//! A relative `urdf` is relative to the scenario file's directory.
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use serde::Deserialize;
 
-use hybrid::{ControllerConfig, Setpoint, Target, MAX_DOF, MAX_POLY};
+use hybrid::{Setpoint, Target, MAX_DOF, MAX_POLY};
+use params::Values;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Scenario {
+struct File {
     /// Free text: what this scenario is and why the numbers.
     #[serde(default)]
     #[allow(dead_code)]
-    pub description: String,
-    pub urdf: PathBuf,
-    #[serde(default = "default_tool")]
-    pub tool_frame: String,
-    #[serde(default = "default_gravity")]
-    pub gravity: [f64; 3],
-    pub plane: PlaneSpec,
-    pub initial: Initial,
+    description: String,
+    duration_s: f64,
+    #[serde(default)]
+    controller: serde_yaml::Value,
+    #[serde(default)]
+    sim: serde_yaml::Value,
+    #[serde(default)]
+    target: Option<TargetSpec>,
+}
+
+/// A loaded scenario: both parameter sets resolved against their tables.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub path: PathBuf,
     pub duration_s: f64,
-    pub controller: ControllerConfig,
-    pub setpoint: SetpointSpec,
-    #[serde(default)]
-    pub sim: sim::SimConfig,
-}
-
-fn default_tool() -> String {
-    "tool0".into()
-}
-fn default_gravity() -> [f64; 3] {
-    [0.0, 0.0, -9.81]
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlaneSpec {
-    /// Unit normal from the surface toward the arm.
-    pub normal: [f64; 3],
-    /// Offset d: the plane is n·p = d (m).
-    pub offset: f64,
-}
-
-/// Initial configuration at rest: joint values, or a tool pose on the plane via IK
-/// (from `seed`).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Initial {
-    #[serde(default)]
-    pub q: Option<Vec<f64>>,
-    #[serde(default)]
-    pub tool: Option<ToolSpec>,
-    /// IK seed (joint values) for `tool`.
-    #[serde(default)]
-    pub seed: Option<Vec<f64>>,
-    /// Before the controller takes over, the arm is held (one control period) by the
-    /// torque g(q0) − Jᵀ(q0)·preload_n of the nominal model, i.e. pressing the plane with
-    /// `preload_n` newtons; with `controller.start: measured_effort` the controller starts
-    /// from that effort (bumpless). 0 = start from rest with no holding phase.
-    #[serde(default)]
-    pub preload_n: f64,
-}
-
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ToolSpec {
-    pub x: f64,
-    pub y: f64,
-    pub pitch: f64,
+    pub controller: Values,
+    pub sim: Values,
+    /// The scenario's sections with `urdf` made absolute, as `name:=value` overrides
+    /// for the two programs (the demo passes them with `-p`).
+    pub controller_overrides: Vec<(String, String)>,
+    pub sim_overrides: Vec<(String, String)>,
+    pub target: Option<TargetSpec>,
 }
 
 /// Exactly one of the keys.
@@ -79,8 +51,6 @@ pub struct TargetSpec {
     /// q1d (joint order with q2 removed).
     #[serde(default)]
     pub joint: Option<Vec<f64>>,
-    #[serde(default)]
-    pub tool: Option<ToolSpec>,
     #[serde(default)]
     pub circle: Option<CircleSpec>,
     #[serde(default)]
@@ -107,59 +77,90 @@ pub struct PolylineSpec {
     pub pitch: f64,
 }
 
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SetpointSpec {
-    pub lambda_d: f64,
-    #[serde(default)]
-    pub ramp_time: f64,
-    pub target: TargetSpec,
-}
-
-impl SetpointSpec {
-    pub fn to_setpoint(&self) -> Result<Setpoint> {
-        let tg = &self.target;
-        let count = tg.joint.is_some() as u8 + tg.tool.is_some() as u8 + tg.circle.is_some() as u8 + tg.polyline.is_some() as u8;
+impl TargetSpec {
+    /// The setpoint with this target, the force `lambda_d` and ramp `ramp_time`.
+    pub fn to_setpoint(&self, lambda_d: f64, ramp_time: f64) -> Result<Setpoint> {
+        let count = self.joint.is_some() as u8 + self.circle.is_some() as u8 + self.polyline.is_some() as u8;
         if count != 1 {
-            bail!("setpoint.target needs exactly one of joint, tool, circle, polyline");
+            bail!("target needs exactly one of joint, circle, polyline");
         }
-        let target = if let Some(q) = &tg.joint {
-            {
-                if q.len() > MAX_DOF {
-                    bail!("setpoint.target.joint has {} entries (max {MAX_DOF})", q.len());
-                }
-                let mut a = [0.0; MAX_DOF];
-                a[..q.len()].copy_from_slice(q);
-                Target::Joint { q1d: a }
+        let sp = if let Some(q) = &self.joint {
+            if q.len() > MAX_DOF {
+                bail!("target.joint has {} entries (max {MAX_DOF})", q.len());
             }
-        } else if let Some(t) = &tg.tool {
-            Target::Tool { x: t.x, y: t.y, pitch: t.pitch }
-        } else if let Some(c) = &tg.circle {
-            Target::Circle { cx: c.cx, cy: c.cy, radius: c.radius, period_s: c.period_s, start_angle: c.start_angle, pitch: c.pitch }
+            Setpoint::joint(lambda_d, q, ramp_time)
+        } else if let Some(c) = &self.circle {
+            Setpoint { lambda_d, target: Target::Circle { cx: c.cx, cy: c.cy, radius: c.radius, period_s: c.period_s, start_angle: c.start_angle, pitch: c.pitch }, ramp_time }
         } else {
-            let p = tg.polyline.as_ref().expect("counted");
+            let p = self.polyline.as_ref().expect("counted");
             if p.points.is_empty() || p.points.len() > MAX_POLY {
-                bail!("setpoint.target.polyline needs 1..={MAX_POLY} points");
+                bail!("target.polyline needs 1..={MAX_POLY} points");
             }
-            return Ok(Setpoint::polyline(self.lambda_d, &p.points, p.speed, p.pitch, self.ramp_time));
+            Setpoint::polyline(lambda_d, &p.points, p.speed, p.pitch, ramp_time)
         };
-        let sp = Setpoint { lambda_d: self.lambda_d, target, ramp_time: self.ramp_time };
         if !sp.is_valid() {
-            bail!("setpoint has non-finite or out-of-range values");
+            bail!("target has non-finite or out-of-range values");
         }
         Ok(sp)
     }
 }
 
+/// `y` as the literal `-p name:=literal` takes.
+pub fn literal(y: &serde_yaml::Value) -> String {
+    match y {
+        serde_yaml::Value::Sequence(xs) => format!("[{}]", xs.iter().map(literal).collect::<Vec<_>>().join(", ")),
+        serde_yaml::Value::String(s) => format!("\"{s}\""),
+        other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
+    }
+}
+
+/// The section's parameters as (name, literal), `urdf` made absolute.
+fn overrides(section: &serde_yaml::Value, dir: &Path) -> Vec<(String, String)> {
+    let mut flat = Vec::new();
+    params::flatten("", section, &mut flat);
+    flat.into_iter()
+        .filter(|(k, v)| !k.is_empty() && !v.is_null())
+        .map(|(k, v)| match (k.as_str(), v.as_str()) {
+            ("urdf", Some(u)) if !Path::new(u).is_absolute() => (k, format!("\"{}\"", dir.join(u).display())),
+            _ => (k, literal(&v)),
+        })
+        .collect()
+}
+
+fn resolve(table: &'static [params::Spec], ov: &[(String, String)], what: &str) -> Result<Values> {
+    let mut v = Values::defaults(table).map_err(|e| anyhow::anyhow!("{e}"))?;
+    for (k, lit) in ov {
+        v.set_literal(k, lit, what).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(v)
+}
+
 impl Scenario {
-    pub fn load(path: &Path) -> Result<(Scenario, PathBuf)> {
+    pub fn load(path: &Path) -> Result<Scenario> {
         let text = std::fs::read_to_string(path).with_context(|| format!("reading scenario {}", path.display()))?;
-        let sc: Scenario = serde_yaml::from_str(&text).with_context(|| format!("parsing scenario {}", path.display()))?;
-        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let urdf = if sc.urdf.is_absolute() { sc.urdf.clone() } else { dir.join(&sc.urdf) };
-        if !(sc.duration_s.is_finite() && sc.duration_s > 0.0) {
-            bail!("duration_s must be > 0 (is {})", sc.duration_s);
+        let f: File = serde_yaml::from_str(&text).with_context(|| format!("parsing scenario {}", path.display()))?;
+        if !(f.duration_s.is_finite() && f.duration_s > 0.0) {
+            bail!("duration_s must be > 0 (is {})", f.duration_s);
         }
-        Ok((sc, urdf))
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let (co, so) = (overrides(&f.controller, &dir), overrides(&f.sim, &dir));
+        let what = |s: &str| format!("scenario {} `{s}:`", path.display());
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            duration_s: f.duration_s,
+            controller: resolve(control::TABLE, &co, &what("controller"))?,
+            sim: resolve(node::sim_node::SIM_PARAMS, &so, &what("sim"))?,
+            controller_overrides: co,
+            sim_overrides: so,
+            target: f.target,
+        })
+    }
+
+    /// Applies `name:=value` to the controller (`sim` false) or sim parameters.
+    pub fn set(&mut self, sim: bool, name: &str, literal: &str, origin: &str) -> Result<()> {
+        let (vals, ov) = if sim { (&mut self.sim, &mut self.sim_overrides) } else { (&mut self.controller, &mut self.controller_overrides) };
+        vals.set_literal(name, literal, origin).map_err(|e| anyhow::anyhow!("{e}"))?;
+        ov.push((name.to_string(), literal.to_string()));
+        Ok(())
     }
 }

@@ -1,5 +1,6 @@
-//! Inverse kinematics for a tool target on the plane (used only when a setpoint changes,
-//! never in the uncertain-J control step).
+//! Inverse kinematics for a tool target on the plane: the controller's setpoints on the
+//! plane (only when a setpoint changes, never in the uncertain-J control step) and the
+//! simulator's start pose. Self-contained: FK and the tool Jacobian of this crate only.
 //!
 //! Task (4 equations): tool point (x, y) in world axes, the plane Φ(q) = n·p − d = 0, and
 //! the tool pitch ϑ = asin(−n·a), a = world_R_tool·e_x (the tool x axis; ϑ > 0 when it
@@ -7,17 +8,18 @@
 //! d(n·a)/dt = n·(ω × a) = (a × n)·ω, so ∂ϑ/∂q = −(a × n)ᵀ J_ω / cos ϑ.
 //! Gauss–Newton with the minimum-norm step dq = Jᵀ(J Jᵀ + μI)⁻¹(−r) (n ≥ 4), warm-started
 //! from a nearby configuration so that the solution stays on the same branch.
-use arm::{compute_tool_jacobian, Data, Model, Plane};
 use nalgebra::{Matrix4, Vector3, Vector4};
 
-use crate::config::MAX_DOF;
+use crate::{compute_tool_jacobian, Data, Model, Plane, MAX_DOF};
 
 /// IK failure.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum IkError {
     #[error("inverse kinematics needs n >= 4 joints (task: x, y, plane, pitch), model has {0}")]
+    /// Joints of the model.
     TooFewJoints(usize),
     #[error("inverse kinematics did not converge (residual {0:.3e}); target unreachable?")]
+    /// The last residual norm.
     NoConvergence(f64),
 }
 
@@ -108,7 +110,7 @@ pub fn tangent(model: &Model, data: &mut Data, plane: &Plane, q: &[f64], dxy: [f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use arm::forward_kinematics;
+    use crate::forward_kinematics;
 
     fn model() -> Model {
         Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf"), "tool0").unwrap()

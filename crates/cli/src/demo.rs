@@ -12,216 +12,135 @@
 //! The scenario file (YAML, optional) may hold `controller:` (a `hybrid::ControllerConfig`
 //! mapped onto the controller parameters), `sim:`/`q0:` (simulator parameters) and
 //! `demo:` (`duration`, `force1`, `force2`, `pos1`, `pos2`, tolerances).
+//! `hybrid-smc demo`: the simulator and the controller as two child processes over DDS,
+//! a scenario (default config/scenarios/paper.yaml) with a setpoint change half-way, a
+//! live one-line progress and a final summary. Exit 0 only if both halves converged.
+//!
+//! The scenario's `controller:` and `sim:` sections are the two nodes' parameters
+//! (`scenario.rs`): they are passed to the children as they are, `-p name:=value`, so
+//! the demo runs what `hybrid-smc simulate` runs, over DDS. Convergence: the README's
+//! definition (`control::convergence`).
+//!
+//! Must run inside `netns-run` on these machines (launch-scripts/demo.sh does it).
 use std::io::Write;
+use std::path::PathBuf;
 use std::process::{Child, Command, ExitCode, Stdio};
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use ros2_client::{NodeOptions, Publisher, Subscription};
 
-use crate::dds;
-use crate::msgs::{self, ControllerState};
-use crate::params::RosArgs;
-use crate::qos;
+use control::convergence;
+use node::dds;
+use node::msgs::{self, ControllerState};
+use node::params::RosArgs;
+use node::qos;
 
-#[derive(Debug, Clone)]
+use crate::simulate::scenario::Scenario;
+
+/// Arguments of `hybrid-smc demo`.
+#[derive(clap::Args, Debug, Clone)]
 pub struct DemoArgs {
+    /// Lock-step: the simulator advances one control period per command (deterministic).
+    #[arg(long)]
     pub lockstep: bool,
-    pub scenario: Option<String>,
-    pub duration: f64,
-    pub rate: f64,
+    /// Scenario YAML (default config/scenarios/paper.yaml).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Sim time in total (s); default twice the scenario's duration_s.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// No progress line.
+    #[arg(long)]
     pub quiet: bool,
-    pub force1: f64,
+    /// λd of part 2 (N).
+    #[arg(long, default_value_t = 15.0)]
     pub force2: f64,
+    /// Tool target of part 1 X,Y (m); default: the scenario's setpoint.initial_tool, or
+    /// 3 cm from the start position.
+    #[arg(long, value_parser = parse_xy, allow_hyphen_values = true)]
     pub pos1: Option<[f64; 2]>,
+    /// Tool target of part 2 X,Y (m); default 5 cm from part 1's.
+    #[arg(long, value_parser = parse_xy, allow_hyphen_values = true)]
     pub pos2: Option<[f64; 2]>,
-    pub force_tol: f64,
+    /// Force settle tolerance (N); default the README's band max(5 % λd, 0.5 N).
+    #[arg(long)]
+    pub force_tol: Option<f64>,
+    /// Position settle tolerance (m).
+    #[arg(long, default_value_t = 0.005)]
     pub pos_tol: f64,
-    pub json: Option<String>,
-    pub pitch: Option<f64>,
-    pub extra_controller: Vec<String>,
-    pub extra_sim: Vec<String>,
+    /// Write the summary as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// A controller parameter `name:=value` (repeatable).
+    #[arg(short = 'c', long = "controller-param", value_name = "NAME:=VALUE")]
+    pub controller_param: Vec<String>,
+    /// A simulator parameter `name:=value` (repeatable).
+    #[arg(short = 's', long = "sim-param", value_name = "NAME:=VALUE")]
+    pub sim_param: Vec<String>,
 }
 
-impl Default for DemoArgs {
-    fn default() -> Self {
-        DemoArgs {
-            lockstep: false,
-            scenario: None,
-            duration: 10.0,
-            rate: 1000.0,
-            quiet: false,
-            force1: 10.0,
-            force2: 15.0,
-            pos1: None,
-            pos2: None,
-            force_tol: 1.0,
-            pos_tol: 0.005,
-            json: None,
-            pitch: None,
-            extra_controller: vec![],
-            extra_sim: vec![],
-        }
+fn parse_xy(s: &str) -> Result<[f64; 2], String> {
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| "expected X,Y".to_string())?;
+    match v[..] {
+        [x, y] => Ok([x, y]),
+        _ => Err("expected X,Y".into()),
     }
 }
 
-const USAGE: &str = "usage: hybrid-smc demo [--lockstep] [--scenario FILE] [--duration S] [--rate HZ] [--quiet] [--force1 N] [--force2 N] [--pos1 X,Y] [--pos2 X,Y] [--force-tol N] [--pos-tol M] [--json FILE] [-c|--controller-param name:=value]... [-s|--sim-param name:=value]...";
+/// What one demo run does, resolved from the scenario and the flags.
+struct Plan {
+    lockstep: bool,
+    quiet: bool,
+    scenario: PathBuf,
+    duration: f64,
+    rate: f64,
+    force1: f64,
+    force2: f64,
+    pos1: Option<[f64; 2]>,
+    pos2: Option<[f64; 2]>,
+    /// The first target is the controller's own (setpoint.initial_tool): none is sent.
+    initial_target: bool,
+    force_tol: Option<f64>,
+    pos_tol: f64,
+    json: Option<PathBuf>,
+    ctl_args: Vec<String>,
+    sim_args: Vec<String>,
+}
 
-fn parse(args: &[String]) -> Result<DemoArgs, String> {
-    let mut d = DemoArgs::default();
-    let mut i = 0;
-    let val = |i: usize| args.get(i + 1).cloned().ok_or_else(|| format!("{} needs a value", args[i]));
-    let num = |s: String, what: &str| s.parse::<f64>().map_err(|_| format!("{what}: '{s}' is not a number"));
-    let pt = |s: String, what: &str| -> Result<[f64; 2], String> {
-        let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| format!("{what}: expected X,Y"))?;
-        if v.len() != 2 {
-            return Err(format!("{what}: expected X,Y"));
+fn plan(d: &DemoArgs) -> Result<Plan, String> {
+    let path = d.scenario.clone().unwrap_or_else(|| PathBuf::from("config/scenarios/paper.yaml"));
+    let mut sc = Scenario::load(&path).map_err(|e| format!("{e:#}"))?;
+    for (sim, list) in [(false, &d.controller_param), (true, &d.sim_param)] {
+        for kv in list {
+            let (k, v) = kv.split_once(":=").ok_or_else(|| format!("expected name:=value, got '{kv}'"))?;
+            sc.set(sim, k, v, if sim { "-s" } else { "-c" }).map_err(|e| format!("{e:#}"))?;
         }
-        Ok([v[0], v[1]])
-    };
-    while i < args.len() {
-        let a = args[i].as_str();
-        match a {
-            "--lockstep" => d.lockstep = true,
-            "--realtime" => d.lockstep = false,
-            "--quiet" => d.quiet = true,
-            "--scenario" => { d.scenario = Some(val(i)?); i += 1; }
-            "--duration" => { d.duration = num(val(i)?, a)?; i += 1; }
-            "--rate" => { d.rate = num(val(i)?, a)?; i += 1; }
-            "--force1" => { d.force1 = num(val(i)?, a)?; i += 1; }
-            "--force2" => { d.force2 = num(val(i)?, a)?; i += 1; }
-            "--force-tol" => { d.force_tol = num(val(i)?, a)?; i += 1; }
-            "--pos-tol" => { d.pos_tol = num(val(i)?, a)?; i += 1; }
-            "--pos1" => { d.pos1 = Some(pt(val(i)?, a)?); i += 1; }
-            "--pos2" => { d.pos2 = Some(pt(val(i)?, a)?); i += 1; }
-            "--json" => { d.json = Some(val(i)?); i += 1; }
-            "-c" | "--controller-param" => { d.extra_controller.push("-p".into()); d.extra_controller.push(val(i)?); i += 1; }
-            "-s" | "--sim-param" => { d.extra_sim.push("-p".into()); d.extra_sim.push(val(i)?); i += 1; }
-            "-h" | "--help" => return Err(USAGE.to_string()),
-            _ => return Err(format!("unknown argument '{a}'\n{USAGE}")),
-        }
-        i += 1;
     }
-    if !(d.duration > 0.0 && d.duration.is_finite()) {
+    let p = control::Params::from_values(&sc.controller).map_err(|e| e.to_string())?;
+    let duration = d.duration.unwrap_or(2.0 * sc.duration_s);
+    if !(duration > 0.0 && duration.is_finite()) {
         return Err("--duration must be > 0".into());
     }
-    Ok(d)
-}
-
-/// Scenario file → (controller -p overrides, sim -p overrides), and demo fields applied to `d`.
-fn scenario_params(d: &mut DemoArgs) -> Result<(Vec<String>, Vec<String>), String> {
-    let Some(path) = d.scenario.clone() else { return Ok((vec![], vec![])) };
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("scenario {path}: {e}"))?;
-    let y: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| format!("scenario {path}: {e}"))?;
-    let mut c = vec![];
-    let mut s = vec![];
-    let lit = |v: &serde_yaml::Value| -> String {
-        match v {
-            serde_yaml::Value::Sequence(xs) => format!("[{}]", xs.iter().map(|x| serde_yaml::to_string(x).unwrap_or_default().trim().to_string()).collect::<Vec<_>>().join(", ")),
-            other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
-        }
-    };
-    let p = |out: &mut Vec<String>, name: &str, v: Option<&serde_yaml::Value>| {
-        if let Some(v) = v {
-            if !v.is_null() {
-                out.push("-p".into());
-                out.push(format!("{name}:={}", lit(v)));
-            }
-        }
-    };
-    // the `hybrid-smc simulate` scenario format (crates/cli/src/simulate/scenario.rs)
-    let dir = std::path::Path::new(&path).parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    if let Some(u) = y.get("urdf").and_then(|v| v.as_str()) {
-        let up = if std::path::Path::new(u).is_absolute() { std::path::PathBuf::from(u) } else { dir.join(u) };
-        for out in [&mut c, &mut s] {
-            out.push("-p".into());
-            out.push(format!("urdf:={}", up.display()));
-        }
-    }
-    if let Some(t) = y.get("tool_frame") {
-        p(&mut c, "tool_frame", Some(t));
-        p(&mut s, "tool_frame", Some(t));
-    }
-    p(&mut c, "gravity", y.get("gravity"));
-    p(&mut s, "gravity", y.get("gravity"));
-    if let Some(ctl) = y.get("controller") {
-        for (k, name) in [
-            ("mode", "mode"), ("start", "start"), ("q2_joint", "q2_joint"), ("c", "gains.c"), ("wm", "gains.wm"),
-            ("alpha", "gains.alpha"), ("beta", "gains.beta"), ("noise_guard", "gains.noise_guard"), ("k2", "gains.k2"),
-            ("sign_j2", "gains.sign_j2"), ("tau_max", "limits.tau_max"), ("tau_rate_max", "limits.tau_rate_max"),
-            ("contact_threshold_n", "contact_threshold"), ("sliding_threshold", "sliding_threshold"),
-            ("first_order_gain", "gains.first_order_gain"),
-        ] {
-            p(&mut c, name, ctl.get(k));
-        }
-        if let Some(l) = ctl.get("law").and_then(|l| l.as_str()) {
-            c.push("-p".into());
-            c.push(format!("law:={l}"));
-        }
-        if let Some(t) = ctl.get("period_s").and_then(|v| v.as_f64()) {
-            d.rate = 1.0 / t;
-        }
-    }
-    if let Some(simc) = y.get("sim") {
-        p(&mut s, "dt", simc.get("dt"));
-        p(&mut s, "seed", simc.get("seed"));
-        if let Some(ct) = simc.get("contact") {
-            p(&mut s, "contact", ct.get("type"));
-            p(&mut s, "landing_tolerance", ct.get("landing_tolerance_m"));
-        }
-        if let Some(pl) = simc.get("plant") {
-            for k in ["mass_scale", "inertia_scale", "viscous", "coulomb", "coulomb_smoothing"] {
-                p(&mut s, &format!("plant.{k}"), pl.get(k));
-            }
-        }
-        if let Some(se) = simc.get("sensors") {
-            for k in ["q_noise_std", "v_noise_std", "force_noise_std", "delay_s"] {
-                p(&mut s, &format!("sensors.{k}"), se.get(k));
-            }
-            p(&mut s, "sensors.sensor_rpy", se.get("sensor_frame_rotation_rpy"));
-            p(&mut c, "wrench.sensor_rpy", se.get("sensor_frame_rotation_rpy"));
-        }
-    }
-    if let Some(pl) = y.get("plane") {
-        for out in [&mut c, &mut s] {
-            p(out, "plane.normal", pl.get("normal"));
-            p(out, "plane.offset", pl.get("offset"));
-        }
-    }
-    if let Some(init) = y.get("initial") {
-        p(&mut s, "preload", init.get("preload_n"));
-        if let Some(q) = init.get("q") {
-            p(&mut s, "q0", Some(q));
-        } else if let Some(t) = init.get("tool") {
-            p(&mut s, "q0", init.get("seed"));
-            let v = serde_yaml::Value::Sequence(vec![t.get("x").cloned().unwrap_or_default(), t.get("y").cloned().unwrap_or_default(), t.get("pitch").cloned().unwrap_or_default()]);
-            p(&mut s, "initial_tool", Some(&v));
-        }
-    }
-    if let Some(x) = y.get("duration_s").and_then(|v| v.as_f64()) {
-        d.duration = 2.0 * x; // part 1: the scenario; part 2: the same length after the change
-    }
-    if let Some(sp) = y.get("setpoint") {
-        if let Some(f) = sp.get("lambda_d").and_then(|v| v.as_f64()) {
-            d.force1 = f;
-        }
-        if let Some(r) = sp.get("ramp_time") {
-            p(&mut c, "setpoint.ramp_time", Some(r));
-        }
-        if let Some(t) = sp.get("target").and_then(|t| t.get("tool")) {
-            if let (Some(x), Some(yy), Some(pt)) = (t.get("x").and_then(|v| v.as_f64()), t.get("y").and_then(|v| v.as_f64()), t.get("pitch").and_then(|v| v.as_f64())) {
-                d.pos1 = Some([x, yy]);
-                d.pitch = Some(pt);
-                c.push("-p".into());
-                c.push(format!("setpoint.initial_tool:=[{x}, {yy}, {pt}]"));
-                c.push("-p".into());
-                c.push("setpoint.keep_pitch:=false".into());
-                c.push("-p".into());
-                c.push(format!("setpoint.pitch:={pt}"));
-            }
-        }
-    }
-    Ok((c, s))
+    let initial = (p.initial_tool.len() == 3).then(|| [p.initial_tool[0], p.initial_tool[1]]);
+    let to_args = |ov: &[(String, String)]| ov.iter().flat_map(|(k, v)| ["-p".to_string(), format!("{k}:={v}")]).collect::<Vec<_>>();
+    Ok(Plan {
+        lockstep: d.lockstep,
+        quiet: d.quiet,
+        scenario: path,
+        duration,
+        rate: p.rate_hz,
+        force1: p.sp_force,
+        force2: d.force2,
+        pos1: d.pos1.or(initial),
+        pos2: d.pos2,
+        initial_target: d.pos1.is_none() && initial.is_some(),
+        force_tol: d.force_tol,
+        pos_tol: d.pos_tol,
+        json: d.json.clone(),
+        ctl_args: to_args(&sc.controller_overrides),
+        sim_args: to_args(&sc.sim_overrides),
+    })
 }
 
 struct Children(Vec<Child>);
@@ -248,40 +167,16 @@ impl Drop for Children {
     }
 }
 
-/// Settle time: the first time after which |err| stays ≤ tol until the end of the window.
-fn settle(samples: &[(f64, f64)], tol: f64) -> Option<f64> {
-    let last_bad = samples.iter().rposition(|(_, e)| !(e.abs() <= tol));
-    match last_bad {
-        None => samples.first().map(|s| s.0),
-        Some(i) if i + 1 < samples.len() => Some(samples[i + 1].0),
-        _ => None,
-    }
-}
-
-pub fn demo_main(args: Vec<String>) -> ExitCode {
-    crate::init_logging();
-    let mut d = match parse(&args) {
-        Ok(d) => d,
+pub fn demo_main(d: DemoArgs) -> ExitCode {
+    node::init_logging();
+    let p = match plan(&d) {
+        Ok(p) => p,
         Err(m) => {
             eprintln!("hybrid-smc demo: {m}");
             return ExitCode::from(2);
         }
     };
-    if d.scenario.is_none() {
-        for c in ["config/scenarios/paper.yaml"] {
-            if std::path::Path::new(c).exists() {
-                d.scenario = Some(c.to_string());
-            }
-        }
-    }
-    let (mut cargs, mut sargs) = match scenario_params(&mut d) {
-        Ok(x) => x,
-        Err(m) => {
-            eprintln!("hybrid-smc demo: {m}");
-            return ExitCode::from(2);
-        }
-    };
-    match run(&d, &mut cargs, &mut sargs) {
+    match run(&p) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(m) => {
@@ -291,27 +186,25 @@ pub fn demo_main(args: Vec<String>) -> ExitCode {
     }
 }
 
-fn run(d: &DemoArgs, cargs: &mut Vec<String>, sargs: &mut Vec<String>) -> Result<bool, String> {
+fn run(d: &Plan) -> Result<bool, String> {
     if std::env::var("NETNS_RUN_INSIDE").is_err() {
         tracing::warn!("not inside netns-run: DDS traffic is not isolated (use launch-scripts/demo.sh)");
     }
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let mode = if d.lockstep { "lockstep" } else { "realtime" };
     let mut sim_cmd = vec!["sim".to_string(), "--ros-args".into(), "-p".into(), format!("mode:={mode}"), "-p".into(), format!("control_period:={}", 1.0 / d.rate), "-p".into(), format!("rate_hz:={}", d.rate)];
-    sim_cmd.append(sargs);
-    sim_cmd.extend(d.extra_sim.iter().cloned());
+    sim_cmd.extend(d.sim_args.iter().cloned());
     let trigger = if d.lockstep { "measurement" } else { "timer" };
-    let mut ctl_cmd = vec!["controller".to_string(), "--ros-args".into(), "-p".into(), format!("trigger:={trigger}"), "-p".into(), format!("rate_hz:={}", d.rate), "-p".into(), format!("setpoint.force:={}", d.force1)];
+    let mut ctl_cmd = vec!["controller".to_string(), "--ros-args".into(), "-p".into(), format!("trigger:={trigger}")];
     if d.lockstep {
         // every step on /hybrid_smc/state: settle times at the control-period resolution
         ctl_cmd.push("-p".into());
         ctl_cmd.push(format!("state_rate_hz:={}", d.rate.min(1000.0)));
     }
-    ctl_cmd.append(cargs);
-    ctl_cmd.extend(d.extra_controller.iter().cloned());
+    ctl_cmd.extend(d.ctl_args.iter().cloned());
     // validate both configurations before starting anything (exit 2, nothing half started)
-    crate::sim_node::configure(&sim_cmd[1..]).map_err(|(m, _)| format!("sim parameters: {m}"))?;
-    crate::controller::configure(&ctl_cmd[1..]).map_err(|(m, _)| format!("controller parameters: {m}"))?;
+    node::sim_node::configure(&sim_cmd[1..]).map_err(|(m, _)| format!("sim parameters: {m}"))?;
+    node::controller::configure(&ctl_cmd[1..]).map_err(|(m, _)| format!("controller parameters: {m}"))?;
 
     let (_ctx, mut node) = dds::open_node(&RosArgs::default(), "hybrid_smc_demo", NodeOptions::new().enable_rosout(false))?;
     let st_topic = dds::topic(&node, "/hybrid_smc/state", "hybrid_smc_msgs", "ControllerState", &qos::RELIABLE10)?;
@@ -341,7 +234,7 @@ fn run(d: &DemoArgs, cargs: &mut Vec<String>, sargs: &mut Vec<String>) -> Result
     quiet_child(&mut cc);
     kids.0.push(cc.spawn().map_err(|e| format!("start controller: {e}"))?);
     println!("demo: sim ({mode}) and controller ({trigger}, {} Hz) started; scenario {}; {} s, setpoint change at {} s",
-        d.rate, d.scenario.as_deref().unwrap_or("(built-in)"), d.duration, d.duration / 2.0);
+        d.rate, d.scenario.display(), d.duration, d.duration / 2.0);
 
     // wait for the controller's state (it runs once both sensor streams arrive)
     let t_start = Instant::now();
@@ -377,7 +270,7 @@ fn run(d: &DemoArgs, cargs: &mut Vec<String>, sargs: &mut Vec<String>) -> Result
         }
     };
     let _ = fs_pub; // kept for users copying this code: the force-only topic
-    if d.pitch.is_none() {
+    if !d.initial_target {
         send(d.force1, pos1); // otherwise the controller started with the scenario's setpoint
     }
     let half = d.duration / 2.0;
@@ -447,16 +340,21 @@ fn run(d: &DemoArgs, cargs: &mut Vec<String>, sargs: &mut Vec<String>) -> Result
     if !d.quiet {
         println!();
     }
-    let fs1 = settle(&err1, d.force_tol);
-    let ps1 = settle(&perr1, d.pos_tol);
-    let fs2 = settle(&err2, d.force_tol).map(|x| x - half);
-    let ps2 = settle(&perr2, d.pos_tol).map(|x| x - half);
+    // the README's band unless a tolerance was given
+    let (tol1, tol2) = match d.force_tol {
+        Some(t) => (t, t),
+        None => (convergence::force_band(d.force1), convergence::force_band(d.force2)),
+    };
+    let fs1 = convergence::settle_time(&err1, tol1);
+    let ps1 = convergence::settle_time(&perr1, d.pos_tol);
+    let fs2 = convergence::settle_time(&err2, tol2).map(|x| x - half);
+    let ps2 = convergence::settle_time(&perr2, d.pos_tol).map(|x| x - half);
     let fin = |v: &[(f64, f64)]| v.last().map(|x| x.1.abs()).unwrap_or(f64::NAN);
     let converged = fs1.is_some() && ps1.is_some() && fs2.is_some() && ps2.is_some();
     let o = |x: Option<f64>| x.map(|v| format!("{v:.3} s")).unwrap_or_else(|| "not settled".into());
     println!("demo summary ({mode}, {} Hz, {:.1} s sim time in {:.1} s wall):", d.rate, d.duration, wall0.elapsed().as_secs_f64());
-    println!("  part 1: λd = {:.2} N, target ({:+.4}, {:+.4}) m: force settled {} (tol {} N), position settled {} (tol {} m), final |λ−λd| = {:.3} N, |p−pd| = {:.2e} m",
-        d.force1, pos1[0], pos1[1], o(fs1), d.force_tol, o(ps1), d.pos_tol, fin(&err1), fin(&perr1));
+    println!("  part 1: λd = {:.2} N, target ({:+.4}, {:+.4}) m: force settled {} (tol {:.2} N), position settled {} (tol {} m), final |λ−λd| = {:.3} N, |p−pd| = {:.2e} m",
+        d.force1, pos1[0], pos1[1], o(fs1), tol1, o(ps1), d.pos_tol, fin(&err1), fin(&perr1));
     println!("  part 2: λd = {:.2} N, target ({:+.4}, {:+.4}) m: force settled {} after the change, position settled {}, final |λ−λd| = {:.3} N, |p−pd| = {:.2e} m",
         d.force2, pos2[0], pos2[1], o(fs2), o(ps2), fin(&err2), fin(&perr2));
     println!("  λ max {:.2} N, λ min after 0.5 s {:.2} N; controller steps {}, overruns {}, rejected inputs {}",
@@ -486,17 +384,20 @@ fn run(d: &DemoArgs, cargs: &mut Vec<String>, sargs: &mut Vec<String>) -> Result
 #[cfg(test)]
 mod tests {
     use super::*;
-    #[test]
-    fn settle_time() {
-        let s = vec![(0.0, 5.0), (1.0, 0.5), (2.0, 2.0), (3.0, 0.1), (4.0, 0.2)];
-        assert_eq!(settle(&s, 1.0), Some(3.0));
-        assert_eq!(settle(&[(0.0, 5.0)], 1.0), None);
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct T {
+        #[command(flatten)]
+        d: DemoArgs,
     }
+
     #[test]
     fn args() {
-        let d = parse(&["--lockstep".into(), "--pos1".into(), "0.5,0.1".into()]).unwrap();
-        assert!(d.lockstep);
-        assert_eq!(d.pos1, Some([0.5, 0.1]));
-        assert!(parse(&["--bogus".into()]).is_err());
+        let t = T::try_parse_from(["demo", "--lockstep", "--pos1", "0.5,0.1", "-c", "gains.k2:=20"]).unwrap();
+        assert!(t.d.lockstep);
+        assert_eq!(t.d.pos1, Some([0.5, 0.1]));
+        assert!(T::try_parse_from(["demo", "--bogus"]).is_err());
+        assert!(T::try_parse_from(["demo", "--pos1", "0.5"]).is_err());
     }
 }
