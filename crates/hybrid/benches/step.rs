@@ -3,16 +3,14 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
-use arm::{Model, Plane};
+#[path = "../tests/common/mod.rs"]
+mod common;
+use arm::{Data, Plane};
 use hybrid::{Controller, ControllerConfig, Law, Measurement, Mode, Setpoint};
 
-fn model() -> Model {
-    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf");
-    Model::from_urdf_file(p, "tool0").expect("config/arm4dof.urdf")
-}
-
+/// The deployed configuration (the parameter table's defaults).
 pub fn cfg(mode: Mode) -> ControllerConfig {
-    ControllerConfig::paper_arm4(mode, Law::SecondOrder)
+    common::deployed(mode, Law::SecondOrder)
 }
 
 fn bench(c: &mut Criterion) {
@@ -21,15 +19,22 @@ fn bench(c: &mut Criterion) {
     let v = [0.01, -0.02, 0.03, -0.01];
     let sp = Setpoint::joint(10.0, &[0.05, 1.7, -0.15], 0.3);
     for (name, mode) in [("step_uncertain_j", Mode::UncertainJ), ("step_known_j", Mode::KnownJ)] {
-        let mut ctl = Controller::new(cfg(mode), Some(model()), plane).unwrap();
-        ctl.start(&Measurement { t: 0.0, q: &q, v: &v, lambda: 0.0, effort: None }).unwrap();
+        let model = common::model();
+        let mut data = Data::new(&model);
+        let mut ctl = Controller::new(cfg(mode), Some(&model), plane).unwrap();
+        ctl.kinematics(&model, &mut data, &q);
+        ctl.start(Some((&model, &mut data)), &Measurement { t: 0.0, q: &q, v: &v, lambda: 0.0, effort: None }).unwrap();
         let mut tau = [0.0; 4];
         let mut t = 0.0;
         c.bench_function(name, |b| {
             b.iter(|| {
                 t += 1e-3;
                 let m = Measurement { t, q: black_box(&q), v: black_box(&v), lambda: black_box(9.9), effort: None };
-                ctl.step(&m, black_box(&sp), &mut tau).unwrap();
+                // known J: FK + Jacobian (read by the step) as before; uncertain J: the step alone
+                if mode == Mode::KnownJ {
+                    ctl.kinematics(&model, &mut data, black_box(&q));
+                }
+                ctl.step(Some((&model, &mut data)), &m, black_box(&sp), &mut tau).unwrap();
                 black_box(tau[0])
             })
         });

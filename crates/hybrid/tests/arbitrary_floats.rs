@@ -1,14 +1,15 @@
 //! Property test (issue 5): the controller step fed arbitrary floats — NaN, ±Inf, huge,
 //! subnormal, in any field of the measurement and the setpoint — never panics and never
 //! writes a non-finite or out-of-limit torque. A rejected step leaves `tau_out` as it was.
-use arm::{Model, Plane};
+mod common;
+use arm::{Data, Model, Plane};
 use hybrid::{Controller, ControllerConfig, Law, Measurement, Mode, Setpoint};
 use proptest::prelude::*;
 
 const TAU_MAX: [f64; 4] = [80.0, 120.0, 60.0, 15.0];
 
 fn cfg(mode: Mode, law: Law) -> ControllerConfig {
-    ControllerConfig::paper_arm4(mode, law)
+    common::deployed(mode, law)
 }
 
 /// Any f64, weighted toward the values that break numerics.
@@ -26,8 +27,7 @@ fn wild() -> impl Strategy<Value = f64> {
 }
 
 fn model_and_plane() -> (Model, Plane) {
-    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf");
-    (Model::from_urdf_file(p, "tool0").unwrap(), Plane::new(nalgebra::Vector3::z(), 0.05).unwrap())
+    (common::model(), common::plane())
 }
 
 proptest! {
@@ -43,10 +43,12 @@ proptest! {
     ) {
         let (model, plane) = model_and_plane();
         let mode = if known_j { Mode::KnownJ } else { Mode::UncertainJ };
-        let law = [Law::SecondOrder, Law::SecondOrderObserver, Law::FirstOrder { boundary_layer: 0.0 }, Law::SuperTwisting][law_ix];
-        let mut ctl = Controller::new(cfg(mode, law), Some(model), plane).unwrap();
+        let law = [Law::SecondOrder, Law::SecondOrderObserver, Law::FirstOrder, Law::SuperTwisting][law_ix];
+        let mut ctl = Controller::new(cfg(mode, law), Some(&model), plane).unwrap();
+        let mut data = Data::new(&model);
         let q0 = [0.0, -0.525, 1.653, -0.128];
-        ctl.start(&Measurement { t: 0.0, q: &q0, v: &[0.0; 4], lambda: 0.0, effort: None }).unwrap();
+        ctl.kinematics(&model, &mut data, &q0);
+        ctl.start(Some((&model, &mut data)), &Measurement { t: 0.0, q: &q0, v: &[0.0; 4], lambda: 0.0, effort: None }).unwrap();
         let mut tau = [0.0f64; 4];
         let mut t = 0.0;
         for (k, (q, v, lambda, dt_or_t, q1d, lambda_d, target)) in steps.iter().enumerate() {
@@ -60,7 +62,8 @@ proptest! {
             };
             let m = Measurement { t, q, v, lambda: *lambda, effort: None };
             let before = tau;
-            match ctl.step(&m, &sp, &mut tau) {
+            ctl.kinematics(&model, &mut data, q);
+            match ctl.step(Some((&model, &mut data)), &m, &sp, &mut tau) {
                 Ok(()) => {
                     for (i, x) in tau.iter().enumerate() {
                         prop_assert!(x.is_finite(), "step {k}: tau[{i}] = {x}");

@@ -1,17 +1,17 @@
-//! The controller's per-period work (`node::controller::Loop::period`: FK for λ, the
-//! safety supervisor, the law, the clamps) allocates nothing — on the nominal path and
-//! on every rejection / fault path: no new sample, stale data (watchdog), refused
-//! re-arm, accepted re-arm (bumpless law restart), a setpoint whose ramp is stretched to
-//! the rate limits, gains and limits changed at run time (`ros2 param set`), NaN input,
-//! velocity limit, and the
-//! shutdown command — and the answer to the `~/rearm` service (the outcome put into
-//! its mailbox). A counting global allocator around each call.
-use std::sync::atomic::AtomicU64;
+//! The controller's per-period work on the control thread (`node::controller::ControlLoop`:
+//! the read stage's queues, `control::Pipeline::update` — FK for λ, the safety
+//! supervisor, the law, the clamps — and the write stage's events) allocates nothing,
+//! with a tracing subscriber installed, on the nominal path and on every rejection /
+//! fault path: no new sample, stale data (watchdog), refused re-arm, accepted re-arm
+//! (bumpless law restart), a setpoint whose ramp is stretched to the rate limits, gains
+//! and limits changed at run time (`ros2 param set`), NaN input, velocity limit, and the
+//! shutdown command — and the answer to the `~/rearm` service (the outcome put into its
+//! mailbox). A counting global allocator around each call.
 use std::sync::Arc;
 
-use node::controller::{self, Loop, WrenchSample};
+use node::controller::{self, ControlLoop, Stats, WrenchSample};
 use node::dds::Mailbox;
-use node::validate::{Counters, JointSample};
+use node::validate::JointSample;
 
 #[global_allocator]
 static GLOBAL: alloc_count::Counting = alloc_count::Counting;
@@ -21,12 +21,12 @@ use alloc_count::allocations;
 const MS: i64 = 1_000_000;
 
 struct Rig {
-    lp: Loop,
-    rearm_out: Arc<Mailbox<controller::RearmOutcome>>,
-    live: Arc<node::live::LiveBox>,
-    sb: Mailbox<hybrid::Setpoint>,
-    pitch: AtomicU64,
-    counters: Counters,
+    lp: ControlLoop,
+    rearm_out: Arc<Mailbox<control::RearmOutcome>>,
+    live: Arc<controller::live::LiveBox>,
+    sp_tx: std::sync::mpsc::SyncSender<control::SetpointRequest>,
+    events: std::sync::mpsc::Receiver<control::Event>,
+    cfg: control::Config,
     js: JointSample,
     w: WrenchSample,
     seq: u64,
@@ -35,17 +35,26 @@ struct Rig {
 }
 
 impl Rig {
+    fn lp_stats(&self) -> &Stats {
+        self.lp.stats()
+    }
     fn new() -> Rig {
+        // a tracing subscriber is installed: a log line from the control thread would
+        // allocate (formatting) and show here
+        let _ = tracing_subscriber::fmt().with_max_level(tracing::Level::TRACE).with_writer(std::io::sink).try_init();
         let urdf = format!("{}/../../config/arm4dof.urdf", env!("CARGO_MANIFEST_DIR"));
         let args: Vec<String> = ["--ros-args", "-p", &format!("urdf:={urdf}")].iter().map(|s| s.to_string()).collect();
-        let (_ra, p, cfg, model, plane) = controller::configure(&args).unwrap_or_else(|(m, _)| panic!("{m}"));
-        let ctl = hybrid::Controller::new(cfg.clone(), Some(model.clone()), plane).unwrap();
-        let sup = safety::Supervisor::new(&controller::safety_config(&p, &cfg), &model).unwrap();
-        let mut lp = Loop::new(ctl, sup, model, &plane, &p);
-        let rearm_out = Arc::new(Mailbox::new(controller::RearmOutcome::default()));
+        let c = controller::configure(&args).unwrap_or_else(|(m, _)| panic!("{m}"));
+        let (_, pipeline) = control::build(&c.values, c.urdf.clone()).unwrap();
+        let mut lp = ControlLoop::new(pipeline, Arc::new(Stats::default()));
+        let rearm_out = Arc::new(Mailbox::new(control::RearmOutcome::default()));
         lp.attach_rearm_outcome(rearm_out.clone());
-        let live = Arc::new(node::live::LiveBox::new(node::live::live_control(&p, &cfg)));
+        let live = Arc::new(controller::live::LiveBox::new(c.cfg.live()));
         lp.attach_live(live.clone());
+        let (sp_tx, sp_rx) = std::sync::mpsc::sync_channel(controller::QUEUE);
+        lp.attach_setpoints(sp_rx);
+        let (ev_tx, events) = std::sync::mpsc::sync_channel(controller::QUEUE);
+        lp.attach_events(ev_tx);
         let mut js = JointSample { n: 4, ..Default::default() };
         js.q[..4].copy_from_slice(&[0.0, -0.5, 1.6, -0.1]);
         js.has_effort = true;
@@ -54,9 +63,9 @@ impl Rig {
             lp,
             rearm_out,
             live,
-            sb: Mailbox::new(hybrid::Setpoint::joint(p.sp_force, &[], p.sp_ramp)),
-            pitch: AtomicU64::new(0),
-            counters: Counters::default(),
+            sp_tx,
+            events,
+            cfg: c.cfg,
             js,
             w: WrenchSample { stamp: 0.0, arrival_ns: 0, force: [0.0, 0.0, -10.0] },
             seq: 0,
@@ -75,10 +84,11 @@ impl Rig {
             self.w.stamp = self.t;
             self.w.arrival_ns = self.now;
         }
-        let (sb, pitch, counters) = (&self.sb, &self.pitch, &self.counters);
         let (lp, js, w, seq, now) = (&mut self.lp, &self.js, &self.w, self.seq, self.now);
-        let (n, per) = allocations(|| lp.period(now, seq, js, w, rearm, sb, pitch, counters));
-        let c = self.lp.sup.last_command();
+        let (n, per) = allocations(|| lp.period(now, seq, js, w, rearm));
+        // the reporter's side of the event queue (another thread in the node)
+        while self.events.try_recv().is_ok() {}
+        let c = per.command;
         assert!(c.tau().iter().all(|x| x.is_finite()), "non-finite command {:?}", c.tau());
         (n, per.decision.state, per.publish)
     }
@@ -96,20 +106,17 @@ fn control_period_allocates_nothing_on_any_path() {
         assert!(publish);
     }
     // a force step (ramp 0) is adopted with its ramp stretched to the force-rate limit
-    let (_, mut sp) = r.sb.get();
-    let from = r.lp.ctl.diagnostics().lambda_d;
-    sp.lambda_d = 60.0;
-    sp.ramp_time = 0.0;
-    r.sb.put(sp);
-    let stretched0 = r.lp.sup.counters().get(safety::Counter::SetpointRampStretched);
+    let from = r.lp.pipeline.law().diagnostics().lambda_d;
+    r.sp_tx.send(control::SetpointRequest::Force { lambda_d: 60.0, ramp_time: 0.0 }).unwrap();
+    let stretched0 = r.lp.pipeline.supervisor().counters().get(safety::Counter::SetpointRampStretched);
     let (n, st, _) = r.period(true, false);
     total += n;
     assert_eq!(st, safety::State::Running);
     let want = safety::QUINTIC_PEAK * (60.0 - from) / 500.0;
-    assert!((r.lp.setpoint().ramp_time - want).abs() < 1e-9, "ramp {} (want {want})", r.lp.setpoint().ramp_time);
-    assert_eq!(r.lp.sup.counters().get(safety::Counter::SetpointRampStretched), stretched0 + 1);
+    assert!((r.lp.pipeline.setpoint().ramp_time - want).abs() < 1e-9, "ramp {} (want {want})", r.lp.pipeline.setpoint().ramp_time);
+    assert_eq!(r.lp.pipeline.supervisor().counters().get(safety::Counter::SetpointRampStretched), stretched0 + 1);
     // `ros2 param set` of gains and ramp-rate limits: applied between two steps
-    let mut lc = node::live::live_control(&controller::ControllerParams::defaults(), r.lp.ctl.config());
+    let mut lc = r.cfg.live();
     lc.gains.k2 = 20.0;
     lc.gains.wm[0] = 45.0;
     lc.gains.c[2] = 6.0;
@@ -118,15 +125,16 @@ fn control_period_allocates_nothing_on_any_path() {
     let (n, st, _) = r.period(true, false);
     total += n;
     assert_eq!(st, safety::State::Running);
-    assert_eq!(r.lp.ctl.live_gains(), lc.gains);
-    assert_eq!(r.live.applied.load(std::sync::atomic::Ordering::Relaxed), 1);
+    assert_eq!(r.lp.pipeline.law().live_gains(), lc.gains);
+    let stats = |r: &Rig| (r.lp_stats().live_applied.load(std::sync::atomic::Ordering::Relaxed), r.lp_stats().live_refused.load(std::sync::atomic::Ordering::Relaxed));
+    assert_eq!(stats(&r).0, 1);
     let mut bad = lc;
-    bad.gains.beta[1] = 1.0; // outside [0.5, 1): the control thread refuses, nothing changes
+    bad.gains.beta[1] = 1.0; // outside Algorithm 1's [0.5, 1): the law refuses, nothing changes
     r.live.publish(bad);
     let (n, _, _) = r.period(true, false);
     total += n;
-    assert_eq!(r.lp.ctl.live_gains(), lc.gains);
-    assert_eq!(r.live.refused.load(std::sync::atomic::Ordering::Relaxed), 1);
+    assert_eq!(r.lp.pipeline.law().live_gains(), lc.gains);
+    assert_eq!(stats(&r).1, 1);
     // timer faster than the sensor: no new sample → nothing to publish
     let (n, st, publish) = r.period(false, false);
     total += n;
@@ -148,11 +156,11 @@ fn control_period_allocates_nothing_on_any_path() {
     let (n, st, _) = r.period(false, true);
     total += n;
     assert!(matches!(st, safety::State::Faulted(_)));
-    assert_eq!(r.lp.sup.last_refusal(), Some(safety::RearmRefusal::JointStatesStale));
+    assert_eq!(r.lp.pipeline.supervisor().last_refusal(), Some(safety::RearmRefusal::JointStatesStale));
     let (k_refused, o) = r.rearm_out.get();
     assert_eq!(k_refused, 1, "one outcome per re-arm request");
     assert!(!o.accepted && o.refusal == Some(safety::RearmRefusal::JointStatesStale), "{o:?}");
-    assert!(!o.response(&[]).0);
+    assert!(!controller::rearm_response(&o, &[]).0);
     // fresh data alone: no silent resume
     for _ in 0..10 {
         let (n, st, _) = r.period(true, false);
@@ -182,7 +190,7 @@ fn control_period_allocates_nothing_on_any_path() {
         total += n;
     }
     // the law refuses NaN → after limits.law_failures_to_fault periods: law_failure (hold)
-    assert_eq!(r.lp.sup.state(), safety::State::Faulted(safety::Fault::LawFailure));
+    assert_eq!(r.lp.pipeline.supervisor().state(), safety::State::Faulted(safety::Fault::LawFailure));
     r.js.q[1] = -0.5;
     let (n, st, _) = r.period(true, true);
     total += n;
@@ -198,8 +206,8 @@ fn control_period_allocates_nothing_on_any_path() {
         let (n, _, _) = r.period(true, false);
         total += n;
     }
-    let (n, _) = allocations(|| *r.lp.sup.shutdown());
+    let (n, _) = allocations(|| r.lp.pipeline.shutdown());
     total += n;
     assert_eq!(total, 0, "the control period allocated {total} times");
-    assert!(r.lp.sup.counters().get(safety::Counter::JointInputInvalid) > 0);
+    assert!(r.lp.pipeline.supervisor().counters().get(safety::Counter::JointInputInvalid) > 0);
 }

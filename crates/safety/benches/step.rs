@@ -14,8 +14,11 @@ fn bench(c: &mut Criterion) {
     let v = [0.01, -0.02, 0.0, 0.03];
     let law = [1.0, 2.0, 0.5, 0.1];
     for (name, auto_arm) in [("step_nominal_law", true), ("step_hold_gravity_pd", false)] {
-        let cfg = SafetyConfig { auto_arm, ..Default::default() };
+        let defaults = params::Values::defaults(control::TABLE).unwrap();
+        let mut cfg = control::Config::from_values(&defaults, &m).unwrap().safety;
+        cfg.auto_arm = auto_arm;
         let mut sup = Supervisor::new(&cfg, &m).unwrap();
+        let mut data = arm::Data::new(&m);
         let mut now = 0i64;
         c.bench_function(name, |b| {
             b.iter(|| {
@@ -25,7 +28,7 @@ fn bench(c: &mut Criterion) {
                     joints: Some(Joints { q: &q, v: &v, arrival_ns: now }),
                     wrench: Some(Wrench { lambda: 10.0, arrival_ns: now }),
                 };
-                let cmd = sup.step(black_box(&input), |_, out| {
+                let cmd = sup.step(&m, &mut data, black_box(&input), |_, out| {
                     out.copy_from_slice(&law);
                     true
                 });

@@ -19,6 +19,7 @@ fn run(mass_scale: f64, v0: [f64; 4]) -> (Vec<f64>, Vec<f64>, f64, Vec<f64>) {
     c.watchdog.check_wrench = false;
     c.contact.enabled = false;
     let mut sup = Supervisor::new(&c, &m).unwrap();
+    let mut data = arm::Data::new(&m);
     let mut meas = sim::Measurement::new(4);
     let mut now = 0i64;
     let mut max_tau: f64 = 0.0;
@@ -26,7 +27,7 @@ fn run(mass_scale: f64, v0: [f64; 4]) -> (Vec<f64>, Vec<f64>, f64, Vec<f64>) {
         now += MS;
         s.measure(&mut meas);
         let input = Input { now_ns: now, joints: Some(Joints { q: &meas.q, v: &meas.v, arrival_ns: now }), wrench: None };
-        let cmd = *sup.step(&input, |_, _| false);
+        let cmd = *sup.step(&m, &mut data, &input, |_, _| false);
         // Armed holds; a velocity-limit trip while braking latches a fault that holds too
         assert!(matches!(sup.state(), State::Armed | State::Faulted(Fault::VelocityLimit { .. })), "{:?}", sup.state());
         assert_eq!(cmd.source, Source::Hold);

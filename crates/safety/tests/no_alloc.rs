@@ -28,9 +28,9 @@ fn counted_step(r: &mut Rig, law: Option<[f64; 4]>) -> (usize, State, Source) {
         wrench: Some(Wrench { lambda: r.lambda, arrival_ns: r.w_arr }),
     };
     let mut src = Source::None;
-    let sup = &mut r.sup;
+    let (sup, model, data) = (&mut r.sup, &r.model, &mut r.data);
     let n = allocations(|| {
-        let c = sup.step(&input, |_, out| match law {
+        let c = sup.step(model, data, &input, |_, out| match law {
             Some(t) => {
                 out.copy_from_slice(&t);
                 true
@@ -114,10 +114,10 @@ fn every_path_allocates_nothing() {
     }
 
     // shutdown, validators, limiter, counters
-    let sup = &mut r.sup;
-    assert_eq!(allocations(|| { std::hint::black_box(sup.shutdown()); }), 0);
-    let lim = SetpointLimits::default();
-    let mut guard = StampGuard::new(StampLimits::default());
+    let (sup, model, data) = (&mut r.sup, &r.model, &mut r.data);
+    assert_eq!(allocations(|| { std::hint::black_box(sup.shutdown(model, data)); }), 0);
+    let lim = c.setpoints;
+    let mut guard = StampGuard::new(c.stamps.clone());
     let mut log = CounterLogLimiter::new(5);
     let shared = SharedCounters::default();
     let n = allocations(|| {

@@ -64,6 +64,7 @@ proptest! {
         c.contact.regain_time_s = 0.001;
         let m = model();
         let mut sup = Supervisor::new(&c, &m).unwrap();
+        let mut data = arm::Data::new(&m);
         let tmax: Vec<f64> = sup.tau_max().to_vec();
         let step: Vec<f64> = sup.rate_step().to_vec();
         let mut now = start;
@@ -78,7 +79,7 @@ proptest! {
                 wrench: if p.wrench { Some(Wrench { lambda: p.lambda, arrival_ns: now }) } else { None },
             };
             let law = p.law;
-            let cmd = *sup.step(&input, |_, out| match law { Some(t) => { out.copy_from_slice(&t); true } None => false });
+            let cmd = *sup.step(&m, &mut data, &input, |_, out| match law { Some(t) => { out.copy_from_slice(&t); true } None => false });
             prop_assert_eq!(cmd.n, 4);
             if cmd.publish {
                 for i in 0..4 {
@@ -93,7 +94,7 @@ proptest! {
             }
             for x in &cmd.tau[4..] { prop_assert_eq!(*x, 0.0); }
         }
-        let s = *sup.shutdown();
+        let s = *sup.shutdown(&m, &mut data);
         for i in 0..4 {
             prop_assert!(s.tau[i].is_finite() && s.tau[i].abs() <= tmax[i]);
         }
@@ -101,7 +102,7 @@ proptest! {
 
     #[test]
     fn validators_never_panic(a in wild(), b in wild(), cur in wild(), ramp in wild(), now in wild(), st in proptest::collection::vec(wild(), 0..40)) {
-        let l = SetpointLimits::default();
+        let l = cfg().setpoints;
         if l.check_force(cur, a, ramp).is_ok() {
             prop_assert!(a.is_finite() && a >= l.force_min && a <= l.force_max);
             prop_assert!(ramp.is_finite());
@@ -110,7 +111,7 @@ proptest! {
             prop_assert!(a.is_finite() && b.is_finite());
             prop_assert!(a >= l.workspace[0] && a <= l.workspace[1] && b >= l.workspace[2] && b <= l.workspace[3]);
         }
-        let mut g = StampGuard::new(StampLimits::default());
+        let mut g = StampGuard::new(cfg().stamps);
         for s in st {
             if g.check(s, Some(now)).is_ok() {
                 prop_assert!(s.is_finite());

@@ -319,7 +319,7 @@ fn law_failures_freeze_then_fault() {
     r.step(Some([2.0; 4]));
     let d = r.sup.begin(&Input { now_ns: r.now, joints: None, wrench: None });
     assert!(d.run_law);
-    let c = r.sup.finish(Some(&[1.0, 2.0, 3.0]));
+    let c = r.finish(Some(&[1.0, 2.0, 3.0]));
     assert_eq!(c.source, Source::Freeze);
 }
 
@@ -344,7 +344,7 @@ fn invalid_supervisor_inputs_are_counted_and_ignored() {
     for k in 0..10 {
         let t = now + k * MS;
         r.sup.begin(&Input { now_ns: t, joints: Some(Joints { q: &bad_q, v: &V0, arrival_ns: t }), wrench: Some(Wrench { lambda: 1.0, arrival_ns: t }) });
-        r.sup.finish(Some(&[0.0; 4]));
+        r.finish(Some(&[0.0; 4]));
     }
     assert_eq!(r.sup.state(), State::Faulted(Fault::JointStatesStale));
 }
@@ -353,10 +353,10 @@ fn invalid_supervisor_inputs_are_counted_and_ignored() {
 fn shutdown_commands() {
     // never commanded → nothing to send
     let mut r = Rig::new(&cfg());
-    assert!(!r.sup.shutdown().publish);
+    assert!(!r.shutdown().publish);
     let mut r = Rig::new(&cfg());
     r.run(3, Some([3.0; 4]));
-    let c = *r.sup.shutdown();
+    let c = r.shutdown();
     assert!(c.publish);
     assert!(close(c.tau(), &gravity(&Q0), 1e-9));
     assert_eq!(r.sup.state(), State::Stopped);
@@ -372,7 +372,7 @@ fn shutdown_commands() {
         c.shutdown = s;
         let mut r = Rig::new(&c);
         r.run(3, Some([3.0; 4]));
-        assert_eq!(r.sup.shutdown().tau(), expect);
+        assert_eq!(r.shutdown().tau(), expect);
     }
 }
 
@@ -387,7 +387,7 @@ fn step_closure_matches_two_phase() {
             joints: Some(Joints { q: &r.q, v: &r.v, arrival_ns: r.now }),
             wrench: Some(Wrench { lambda: 1.0, arrival_ns: r.now }),
         };
-        let c = r.sup.step(&input, |restart, out| {
+        let c = r.sup.step(&r.model, &mut r.data, &input, |restart, out| {
             restarts += restart as i32;
             out.fill(k as f64 * 0.1);
             true
@@ -398,44 +398,23 @@ fn step_closure_matches_two_phase() {
 }
 
 #[test]
-fn config_errors_name_key_and_range() {
+fn config_errors_name_key_and_need() {
+    // what the supervisor itself refuses (the ranges are the parameter table's, crate
+    // `control`): lengths per joint, non-finite values
     let m = model();
     let mut c = cfg();
-    c.watchdog.max_age_periods = 0.5;
+    c.watchdog.max_age_periods = f64::NAN;
     let e = Supervisor::new(&c, &m).err().unwrap();
-    assert_eq!(e.key, "safety.watchdog.max_age_periods");
-    assert!(e.to_string().contains("[1, 10000]"), "{e}");
+    assert_eq!(e.key, "watchdog.max_age_periods");
     let mut c = cfg();
     c.hold.kp = vec![1.0; 3];
     let e = Supervisor::new(&c, &m).err().unwrap();
-    assert_eq!(e.key, "safety.hold.kp");
+    assert_eq!(e.key, "hold.kp");
     assert!(e.allowed.contains("exactly 4"), "{e}");
     let mut c = cfg();
     c.limits.tau_max = vec![1.0, f64::NAN, 1.0, 1.0];
-    assert_eq!(Supervisor::new(&c, &m).err().unwrap().key, "safety.limits.tau_max[1]");
-    let mut c = cfg();
-    c.setpoints.force_max = -1.0;
-    assert_eq!(c.validate(None).unwrap_err().key, "safety.setpoints.force_max");
-    let mut c = cfg();
-    c.setpoints.workspace = [1.0, 0.0, -1.0, 1.0];
-    assert_eq!(c.validate(None).unwrap_err().key, "safety.setpoints.workspace[1]");
-    assert!(cfg().validate(Some(4)).is_ok());
-}
-
-#[test]
-fn config_serde_roundtrip_and_unknown_keys() {
-    let y = "period_s: 0.002\nwatchdog: {max_age_periods: 4, reaction: zero_torque}\nhold: {kp: [1, 2, 3, 4]}\ncontact: {resume: rearm}\nshutdown: zero\n";
-    let c: SafetyConfig = serde_yaml::from_str(y).unwrap();
-    assert_eq!(c.period_s, 0.002);
-    assert_eq!(c.watchdog.reaction, Reaction::ZeroTorque);
-    assert!(c.watchdog.check_wrench, "unspecified keys keep defaults");
-    assert_eq!(c.max_age_ns(), 8_000_000);
-    assert_eq!(c.shutdown, ShutdownCommand::Zero);
-    let back: SafetyConfig = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
-    assert_eq!(back, c);
-    let e = serde_yaml::from_str::<SafetyConfig>("watchdog: {max_age: 3}\n").unwrap_err().to_string();
-    assert!(e.contains("max_age"), "{e}");
-    assert!(serde_yaml::from_str::<SafetyConfig>("shutdown: explode\n").is_err());
+    assert_eq!(Supervisor::new(&c, &m).err().unwrap().key, "limits.tau_max[1]");
+    assert!(cfg().validate(4).is_ok());
 }
 
 #[test]

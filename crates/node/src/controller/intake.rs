@@ -13,6 +13,12 @@ use crate::validate::{self, JointSample, Reject};
 
 pub use control::WrenchSample;
 
+/// The tick's wrench input from a message (the force, sensor frame as sent) arrived at
+/// `arrival_ns`.
+pub fn wrench_sample(m: &msgs::WrenchStamped, arrival_ns: i64) -> WrenchSample {
+    WrenchSample { stamp: m.header.stamp.as_secs(), arrival_ns, force: [m.wrench.force.x, m.wrench.force.y, m.wrench.force.z] }
+}
+
 /// Joint-state and wrench intake, owned by the control thread: it takes the samples
 /// straight from the RustDDS readers at the tick (timer mode) or when they arrive
 /// (lock-step, mio poll on the two readers) — no receive thread and no mailbox hop in
@@ -122,9 +128,8 @@ impl Intake {
                 Err(_) => continue,
             };
             let arrival = Self::arrival(&info);
-            let f = [m.wrench.force.x, m.wrench.force.y, m.wrench.force.z];
+            let WrenchSample { stamp: t, force: f, .. } = wrench_sample(&m, arrival);
             let tq = [m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z];
-            let t = m.header.stamp.as_secs();
             if !validate::finite(&f) || !validate::finite(&tq) {
                 c.reject(Reject::WrenchNonFinite, &format_args!("force {f:?} torque {tq:?}"));
             } else if !self.wrench_frame_id.is_empty() && m.header.frame_id != self.wrench_frame_id {
@@ -136,7 +141,7 @@ impl Intake {
                             sc.bump(safety::Counter::StampResync);
                             tracing::warn!(stamp = t, "wrench: new time base accepted (publisher restarted)");
                         }
-                        self.wrench = (self.wrench.0 + 1, WrenchSample { stamp: t, arrival_ns: arrival, force: f });
+                        self.wrench = (self.wrench.0 + 1, wrench_sample(&m, arrival));
                     }
                     Err(k) => {
                         sc.bump(k);

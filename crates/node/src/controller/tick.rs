@@ -37,6 +37,10 @@ impl ControlLoop {
     pub fn new(pipeline: Pipeline, stats: Arc<Stats>) -> ControlLoop {
         ControlLoop { pipeline, setpoints: None, live: None, live_seen: 0, rearm_out: None, events: None, stats }
     }
+    /// The statistics this loop counts into.
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
     /// Setpoint requests from the receiver (a bounded lock-free queue).
     pub fn attach_setpoints(&mut self, rx: Receiver<SetpointRequest>) {
         self.setpoints = Some(rx);

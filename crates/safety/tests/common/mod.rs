@@ -12,13 +12,20 @@ pub fn model() -> arm::Model {
 pub const Q0: [f64; 4] = [0.1, 0.3, 0.5, 0.4];
 pub const V0: [f64; 4] = [0.0; 4];
 
+/// The deployed supervisor configuration (the controller parameter table's defaults,
+/// crate `control`) with a 5-period watchdog, which the tests below count on.
 pub fn cfg() -> SafetyConfig {
-    SafetyConfig { period_s: 0.001, ..Default::default() }
+    let v = params::Values::defaults(control::TABLE).unwrap();
+    let mut c = control::Config::from_values(&v, &model()).unwrap().safety;
+    c.watchdog.max_age_periods = 5.0;
+    c
 }
 
 /// A test harness: one sample per period arriving exactly at `now`.
 pub struct Rig {
     pub sup: Supervisor,
+    pub model: arm::Model,
+    pub data: arm::Data,
     pub now: i64,
     pub q: [f64; 4],
     pub v: [f64; 4],
@@ -31,8 +38,11 @@ pub struct Rig {
 
 impl Rig {
     pub fn new(c: &SafetyConfig) -> Rig {
+        let m = model();
         Rig {
-            sup: Supervisor::new(c, &model()).expect("config"),
+            sup: Supervisor::new(c, &m).expect("config"),
+            data: arm::Data::new(&m),
+            model: m,
             now: 1_000 * MS,
             q: Q0,
             v: V0,
@@ -59,10 +69,18 @@ impl Rig {
         };
         let d = self.sup.begin(&input);
         let c = match law {
-            Some(t) if d.run_law => *self.sup.finish(Some(&t)),
-            _ => *self.sup.finish(None),
+            Some(t) if d.run_law => self.finish(Some(&t)),
+            _ => self.finish(None),
         };
         (d, c)
+    }
+    /// `Supervisor::finish` on the rig's model.
+    pub fn finish(&mut self, law: Option<&[f64]>) -> Command {
+        *self.sup.finish(&self.model, &mut self.data, law)
+    }
+    /// `Supervisor::shutdown` on the rig's model.
+    pub fn shutdown(&mut self) -> Command {
+        *self.sup.shutdown(&self.model, &mut self.data)
     }
     pub fn run(&mut self, k: usize, law: Option<[f64; 4]>) -> (Decision, Command) {
         let mut last = self.step(law);
