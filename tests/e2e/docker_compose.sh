@@ -13,6 +13,6 @@ if ! timeout 20 docker version --format '{{.Server.Version}}' >/dev/null 2>&1; t
   echo "SKIP docker_compose: no Docker engine answers (docker version failed)"; exit 77
 fi
 if [ "$(id -u)" != 0 ]; then
-  echo "SKIP docker_compose: needs root (debootstrap, and one iptables rule for multicast on the internal network)"; exit 77
+  echo "docker_compose: FAIL: needs root (debootstrap, and one iptables rule for multicast on the internal network)"; exit 1
 fi
 exec timeout 840 bash tests/docker/run.sh

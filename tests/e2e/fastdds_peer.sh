@@ -18,8 +18,8 @@ NETNS_RUN="${NETNS_RUN:-$ROOT/../shared/tools/netns-run}"
 TARGET="${CARGO_TARGET_DIR:-$ROOT/target}"
 BIN="${HYBRID_SMC_BIN:-$TARGET/release/hybrid-smc}"
 OUT="$TARGET/fastdds-peer"
-[ -x "$BIN" ] || { echo "fastdds_peer: no binary at $BIN (cargo build --release)"; exit 77; }
-[ -x "$NETNS_RUN" ] || { echo "fastdds_peer: netns-run not found"; exit 77; }
+[ -x "$BIN" ] || { echo "fastdds_peer: no binary at $BIN (cargo build --release)"; exit 1; }
+[ -x "$NETNS_RUN" ] || { echo "fastdds_peer: netns-run not found"; exit 1; }
 missing=()
 command -v fastddsgen >/dev/null || missing+=(fastddsgen)
 command -v g++ >/dev/null || missing+=(g++)
@@ -28,7 +28,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   if command -v apt-get >/dev/null; then
     echo "fastdds_peer: FAIL missing ${missing[*]}: run tests/setup.sh (installs libfastrtps-dev fastddsgen g++)"; exit 1
   fi
-  echo "fastdds_peer: SKIP missing ${missing[*]} and no apt-get to install them (Debian: libfastrtps-dev fastddsgen g++)"; exit 77
+  echo "fastdds_peer: FAIL: missing ${missing[*]} and no apt-get to install them (Debian: libfastrtps-dev fastddsgen g++)"; exit 1
 fi
 t0=$(date +%s)
 timeout 60 bash tests/fastdds/build.sh "$OUT" || { echo "fastdds_peer: FAIL building the peer"; exit 1; }

@@ -5,7 +5,7 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/hybrid-smc"
-[ -x "$BIN" ] || { echo "no release binary at $BIN (build first)"; exit 77; }
+[ -x "$BIN" ] || { echo "no release binary at $BIN (build first)"; exit 1; }
 out=$("$BIN" model --urdf "$ROOT/config/arm4dof.urdf" --tool tool0 --q 0,0,0,0 --v 0,0,0,0 --plane 0,0,1,0.05)
 python3 - "$out" <<'PY'
 import json, sys

@@ -9,15 +9,15 @@ cd "$(dirname "$0")/../.."
 ROOT=$(pwd)
 NETNS_RUN="${NETNS_RUN:-$ROOT/../shared/tools/netns-run}"
 BIN="${HYBRID_SMC_BIN:-${CARGO_TARGET_DIR:-$ROOT/target}/release/hybrid-smc}"
-[ -x "$BIN" ] || { echo "ros_demo: no binary at $BIN"; exit 77; }
-[ -x "$NETNS_RUN" ] || { echo "ros_demo: netns-run not found"; exit 77; }
+[ -x "$BIN" ] || { echo "ros_demo: no binary at $BIN"; exit 1; }
+[ -x "$NETNS_RUN" ] || { echo "ros_demo: netns-run not found"; exit 1; }
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 # watchdog 0.25 s instead of 0.05: this VM freezes now and then for 0.1-0.3 s, which would
 # latch a stale fault (the watchdog is the fault_* tests' subject, not this one's)
 W="-c watchdog.max_age:=0.25"
-timeout 120 "$NETNS_RUN" "$BIN" demo --lockstep --quiet --force-tol 0.5 $W --json "$out/demo.json" || { echo "ros_demo: demo did not converge"; exit 1; }
-timeout 120 "$NETNS_RUN" "$BIN" demo --quiet --force-tol 0.5 $W --json "$out/demo-rt.json" || { echo "ros_demo: real-time demo did not converge"; exit 1; }
+timeout 120 "$NETNS_RUN" "$BIN" demo --lockstep --quiet $W --json "$out/demo.json" || { echo "ros_demo: demo did not converge"; exit 1; }
+timeout 120 "$NETNS_RUN" "$BIN" demo --quiet $W --json "$out/demo-rt.json" || { echo "ros_demo: real-time demo did not converge"; exit 1; }
 "$BIN" simulate --scenario config/scenarios/paper.yaml --out "$out/sim" --quiet >/dev/null 2>&1 || { echo "ros_demo: simulate failed"; exit 1; }
 python3 - "$out/demo.json" "$out/sim/summary.json" "$out/demo-rt.json" <<'PY'
 import json, sys
@@ -26,7 +26,7 @@ a, b, c = d["force_settle_1_s"], s["force_settle_time_s"], r["force_settle_1_s"]
 print(f"ros_demo: force settle (band 0.5 N): demo lockstep {a:.3f} s, simulate {b:.3f} s, demo real time {c:.3f} s "
       f"(ratio {c / b:.2f}, {r['overruns']} overruns); demo position settle lockstep {d['position_settle_1_s']:.3f} s, "
       f"real time {r['position_settle_1_s']:.3f} s")
-# same band (0.5 N = max(5% of 10 N, 0.5 N)); lock-step: allow 20 ms (state sampled every
+# the README's band max(5 % λd, 0.5 N) = 0.5 N at 10 N (the demo's default); lock-step: allow 20 ms (state sampled every
 # 10 ms); real time: within 1.5x either way
 ok_lockstep = a is not None and abs(a - b) <= 0.02
 ok_rt = c is not None and b / 1.5 <= c <= 1.5 * b

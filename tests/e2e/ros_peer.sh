@@ -8,9 +8,9 @@ ROOT=$(pwd)
 NETNS_RUN="${NETNS_RUN:-$ROOT/../shared/tools/netns-run}"
 BIN="${HYBRID_SMC_BIN:-${CARGO_TARGET_DIR:-$ROOT/target}/release/hybrid-smc}"
 PY="$ROOT/.venv/bin/python"
-[ -x "$BIN" ] || { echo "ros_peer: no binary at $BIN (cargo build --release)"; exit 77; }
-[ -x "$PY" ] && "$PY" -c "import cyclonedds" 2>/dev/null || { echo "ros_peer: no .venv with cyclonedds (tests/setup.sh)"; exit 77; }
-[ -x "$NETNS_RUN" ] || { echo "ros_peer: netns-run not found"; exit 77; }
+[ -x "$BIN" ] || { echo "ros_peer: no binary at $BIN (cargo build --release)"; exit 1; }
+[ -x "$PY" ] && "$PY" -c "import cyclonedds" 2>/dev/null || { echo "ros_peer: no .venv with cyclonedds (tests/setup.sh)"; exit 1; }
+[ -x "$NETNS_RUN" ] || { echo "ros_peer: netns-run not found"; exit 1; }
 export BIN PY
 run_case() {
   local mode=$1 trig=$2 extra=$3

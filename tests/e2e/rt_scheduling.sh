@@ -7,8 +7,8 @@
 source "$(dirname "$0")/lib/env.sh"
 [ -x "$BIN" ] || fail "no executable $BIN (cargo build --release)"
 [ -x "$NETNS_RUN" ] || fail "no netns-run at $NETNS_RUN"
-[ "$(id -u)" = 0 ] || { echo "$NAME: skip: needs root (SCHED_FIFO and setpriv)"; exit 77; }
-command -v setpriv >/dev/null || { echo "$NAME: skip: no setpriv"; exit 77; }
+[ "$(id -u)" = 0 ] || { echo "$NAME: FAIL: needs root (SCHED_FIFO and setpriv)"; exit 1; }
+command -v setpriv >/dev/null || { echo "$NAME: FAIL: no setpriv"; exit 1; }
 dir=$(mktemp -d /tmp/rt_scheduling.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
 cp "$BIN" "$dir/hybrid-smc"

@@ -9,14 +9,17 @@ delays of 1 ms and 5 ms (simulator option ``sensors.delay_s``: the published sta
 the plant state that old) — starts a fresh simulator + controller, and measures:
 
 - settle: time from the controller's first state message to convergence (running phase,
-  λd at its final value, |mean(λ−λd)| < 1.5 N and rms < 4 N over 0.5 s);
+  λd at its final value, every |λ−λd| ≤ the README's band max(5 % λd, 0.5 N), the
+  definition of crates/control/src/convergence.rs, over 0.5 s);
 - force error over the following `--measure` seconds: mean(λ−λd), rms, max |λ−λd|;
 - rms of s1 (position-loop sliding variable, rad/s);
 - torque safety: every /effort_controller/commands sample finite and |τ| ≤ τ_max;
 - controller counters: stale_measurement, overruns.
 
-Prints a markdown table; exit 1 if any torque was unsafe or a node died (a condition that
-never settles is reported, not failed, unless --require-settle).
+Prints a markdown table; exit 1 if any torque was unsafe, a node died, the nominal
+condition did not settle into the band, or any condition diverged (never settled, and
+the rms force error over the measuring window above 4 bands); --require-settle: every
+condition must settle.
 """
 import argparse
 import json
@@ -30,6 +33,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fault_dds as F  # noqa: E402
 
 RUNNING = ("reaching", "sliding", "running")
+
+
+def band_of(lambda_d):
+    """The README's force band (crates/control/src/convergence.rs: force_band)."""
+    return max(0.05 * abs(lambda_d), 0.5)
 
 
 def nft_loss(pct):
@@ -98,21 +106,21 @@ def run_condition(a, peer, tm, dm, js, name, loss, delay):
                 continue
             e = [x[2] for x in win]
             lds = [x[3] for x in win]
-            mean = sum(e) / len(e)
-            rms = (sum(x * x for x in e) / len(e)) ** 0.5
+            band = band_of(lds[-1])
             if all(x[1] in RUNNING for x in win) and max(lds) - min(lds) < 1e-6 and lds[-1] >= 1.0 \
-                    and abs(mean) < 1.5 and rms < 4.0:
+                    and all(abs(x) <= band for x in e):
                 settle = now - t_first
         res["settle_s"] = settle
         t0 = time.monotonic()
         time.sleep(a.measure)
         with dm.lock:
-            w = [(m.lambda_ - m.lambda_d, m.s1, p) for (t, p, m) in dm.states if t >= t0]
+            w = [(m.lambda_ - m.lambda_d, m.s1, p, m.lambda_d) for (t, p, m) in dm.states if t >= t0]
         if w:
             e = [x[0] for x in w]
             res["force_mean_n"] = sum(e) / len(e)
             res["force_rms_n"] = (sum(x * x for x in e) / len(e)) ** 0.5
             res["force_max_n"] = max(abs(x) for x in e)
+            res["band_n"] = band_of(w[-1][3]) if len(w[-1]) > 3 else 0.5
             s1 = [v for x in w for v in x[1]]
             res["s1_rms"] = (sum(v * v for v in s1) / max(1, len(s1))) ** 0.5
             res["running_frac"] = sum(1 for x in w if x[2] in RUNNING) / len(w)
@@ -186,10 +194,13 @@ def main():
     failed = [r["condition"] for r in rows if r["unsafe_torques"] or not r["alive"] or r["torques"] == 0]
     if a.require_joint_limits:
         failed += [r["condition"] for r in rows if r.get("joint_speed_violations")]
+    # divergence: never in the band and the force error large over the whole window
+    failed += [r["condition"] for r in rows if r.get("settle_s") is None and not (r.get("force_rms_n", float("inf")) <= 4 * r.get("band_n", 0.5))]
+    failed += [r["condition"] for r in rows if r["condition"] == "nominal" and r.get("settle_s") is None]
     if a.require_settle:
         failed += [r["condition"] for r in rows if r.get("settle_s") is None]
     if failed:
-        print(f"fault_loss: FAIL in {failed} (unsafe torque, a node died, no torque, or no settle)")
+        print(f"fault_loss: FAIL in {sorted(set(failed))} (unsafe torque, a node died, no torque, diverged, or no settle)")
         return 1
     print("fault_loss: no unsafe torque at any level")
     return 0

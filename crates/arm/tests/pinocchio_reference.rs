@@ -1,15 +1,17 @@
-//! The model against Pinocchio 4.1 (shared/reference/dyn/pinocchio_reference.json, arm4.urdf,
+//! The model against Pinocchio 4.1 (tests/data/pinocchio_reference.json, arm4.urdf,
 //! 50 samples): M, nle, g, RNEA, tool position, linear Jacobian and drift to 1e-12 absolute.
 use arm::{compute_all_terms, compute_gravity, crba, nonlinear_effects, rnea, Data, Model};
 use serde_json::Value;
 
-const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dyn");
+const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data");
 const TOL: f64 = 1e-12;
 
-fn load(urdf: &str) -> Option<(Model, Value)> {
-    let json = std::fs::read_to_string(format!("{REF_DIR}/pinocchio_reference.json")).ok()?;
+/// The reference data is part of the repository: missing is a failure, never a skip.
+fn load(urdf: &str) -> (Model, Value) {
+    let path = format!("{REF_DIR}/pinocchio_reference.json");
+    let json = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("reference data {path}: {e}"));
     let model = Model::from_urdf_file(urdf, "tool0").expect("URDF loads");
-    Some((model, serde_json::from_str(&json).expect("valid JSON")))
+    (model, serde_json::from_str(&json).expect("valid JSON"))
 }
 
 fn vecf(v: &Value) -> Vec<f64> {
@@ -35,10 +37,7 @@ fn shipped_arm4dof_matches_pinocchio() {
 }
 
 fn check_urdf(urdf: &str) {
-    let Some((model, r)) = load(urdf) else {
-        eprintln!("reference data not found under {REF_DIR}; skipping");
-        return;
-    };
+    let (model, r) = load(urdf);
     let meta = &r["meta"];
     let names: Vec<String> = meta["joint_names"].as_array().unwrap().iter().map(|s| s.as_str().unwrap().to_string()).collect();
     assert_eq!(model.joint_names(), names.as_slice());

@@ -6,7 +6,7 @@ use serde_json::Value;
 
 const BIN: &str = env!("CARGO_BIN_EXE_hybrid-smc");
 const CONFIG_ARM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf");
-const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dyn");
+const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../arm/tests/data");
 
 fn run(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(BIN).arg("model").args(args).output().expect("binary runs");
@@ -34,10 +34,8 @@ fn close(a: &[f64], b: &[f64], what: &str) {
 
 #[test]
 fn json_matches_pinocchio_samples() {
-    let Ok(text) = std::fs::read_to_string(format!("{REF_DIR}/pinocchio_reference.json")) else {
-        eprintln!("no reference data; skipping");
-        return;
-    };
+    // part of the repository: missing is a failure, never a skip
+    let text = std::fs::read_to_string(format!("{REF_DIR}/pinocchio_reference.json")).expect("crates/arm/tests/data/pinocchio_reference.json");
     let r: Value = serde_json::from_str(&text).unwrap();
     let samples = r["samples"].as_array().unwrap();
     let arm4 = format!("{REF_DIR}/arm4.urdf");

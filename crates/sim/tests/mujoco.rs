@@ -1,4 +1,4 @@
-//! The simulator against MuJoCo 4.0 (shared/reference/dyn/mujoco_plane_trajectory.json):
+//! The simulator against MuJoCo 4.0 (crates/arm/tests/data/mujoco_plane_trajectory.json):
 //! the same arm (arm4.urdf), constant torques `meta.tau_constant`, joint damping 1 N·m·s/rad,
 //! tool0 on the plane z = 0.05 from `meta.q0` at rest, gravity 9.81, 10 s.
 //!
@@ -20,9 +20,11 @@ struct Run {
     lam: Vec<Option<f64>>,
 }
 
+/// The reference data is part of the repository: missing is a failure, never a skip.
 fn load() -> Option<(Value, Run, Run)> {
-    let txt = std::fs::read_to_string(format!("{}/mujoco_plane_trajectory.json", common::REF_DIR)).ok()?;
-    let v: Value = serde_json::from_str(&txt).ok()?;
+    let path = format!("{}/mujoco_plane_trajectory.json", common::REF_DIR);
+    let txt = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("reference data {path}: {e}"));
+    let v: Value = serde_json::from_str(&txt).expect("valid JSON");
     let run = |k: &str| {
         let r = &v[k];
         let arr = |f: &str| r[f].as_array().unwrap().clone();
@@ -81,10 +83,7 @@ fn compare(model: &Model, meta: &Value, r: &Run, cfg: SimConfig) -> (f64, f64, f
 
 #[test]
 fn matches_mujoco_contact_and_eq() {
-    let Some((v, contact, eq)) = load() else {
-        eprintln!("reference data not found under {}; skipping", common::REF_DIR);
-        return;
-    };
+    let (v, contact, eq) = load().expect("reference runs in the data");
     let meta = &v["meta"];
     let model = Model::from_urdf_file(format!("{}/arm4.urdf", common::REF_DIR), "tool0").unwrap();
     let g = meta["gravity"].as_array().unwrap();

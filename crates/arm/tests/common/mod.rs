@@ -5,7 +5,7 @@ use std::fmt::Write;
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 use proptest::prelude::*;
 
-pub const ARM4: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dyn/arm4.urdf");
+pub const ARM4: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/arm4.urdf");
 pub const CONFIG_ARM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf");
 
 /// The shipped arm (config/arm4dof.urdf) — always available in the repository.

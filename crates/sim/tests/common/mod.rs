@@ -5,7 +5,8 @@ use arm::{Model, Plane};
 use nalgebra::Vector3;
 use sim::{SimConfig, Simulator};
 
-pub const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dyn");
+/// The oracle data, kept in the repository (crates/arm/tests/data/README.md).
+pub const REF_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../arm/tests/data");
 pub const SHIPPED_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/arm4dof.urdf");
 
 /// The shipped 4-DOF arm (same kinematics and inertia as the reference arm4.urdf).
