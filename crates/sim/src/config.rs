@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::SimError;
+
 /// How the tool interacts with the plane Φ(q) = n·p_tool − d (see `arm::constraint`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
@@ -185,5 +187,117 @@ impl Default for SimConfig {
             sensors: SensorConfig::default(),
             seed: 0,
         }
+    }
+}
+
+fn check_nonneg(what: &str, x: f64) -> Result<(), SimError> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::Config(format!("{what} must be finite and ≥ 0 (got {x})")))
+    }
+}
+
+impl SimConfig {
+    /// Can a simulator of `n` joints on `plane` run with this configuration? Every
+    /// number finite and in its domain (dt > 0, tolerances ≥ 0, scales > 0, …), the
+    /// plane's normal unit, `reset_joint` a joint.
+    pub fn validate(&self, n: usize, plane: &arm::Plane) -> Result<(), SimError> {
+        let cfg = self;
+        if !(cfg.dt.is_finite() && cfg.dt > 0.0) {
+            return Err(SimError::Config(format!("dt must be finite and > 0 (got {})", cfg.dt)));
+        }
+        if let Integrator::Rk45 { rtol, atol } = cfg.integrator {
+            if !(rtol.is_finite() && atol.is_finite() && rtol >= 0.0 && atol >= 0.0 && rtol + atol > 0.0) {
+                return Err(SimError::Config("rk45 tolerances must be finite, ≥ 0, not both 0".into()));
+            }
+        }
+        check_nonneg("baumgarte_alpha", cfg.baumgarte_alpha)?;
+        check_nonneg("baumgarte_beta", cfg.baumgarte_beta)?;
+        check_nonneg("projection_tolerance", cfg.projection_tolerance)?;
+        match cfg.contact {
+            ContactModel::Bilateral => {}
+            ContactModel::Unilateral { landing_tolerance_m } => {
+                if !(landing_tolerance_m.is_finite() && landing_tolerance_m > 0.0) {
+                    return Err(SimError::Config("landing_tolerance_m must be finite and > 0".into()));
+                }
+            }
+            ContactModel::Compliant { stiffness, damping } => {
+                check_nonneg("contact stiffness", stiffness)?;
+                check_nonneg("contact damping", damping)?;
+            }
+        }
+        let p = &cfg.plant;
+        for (w, x) in [("plant.mass_scale", p.mass_scale), ("plant.inertia_scale", p.inertia_scale)] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(SimError::Config(format!("{w} must be finite and > 0 (got {x})")));
+            }
+        }
+        check_nonneg("plant.payload_mass", p.payload_mass)?;
+        if !(p.coulomb_smoothing.is_finite() && p.coulomb_smoothing > 0.0) {
+            return Err(SimError::Config("plant.coulomb_smoothing must be finite and > 0".into()));
+        }
+        if !p.payload_com.iter().chain(p.payload_inertia.iter()).all(|x| x.is_finite()) {
+            return Err(SimError::Config("plant payload values must be finite".into()));
+        }
+        let s = &cfg.sensors;
+        for (w, x) in [
+            ("sensors.q_noise_std", s.q_noise_std),
+            ("sensors.v_noise_std", s.v_noise_std),
+            ("sensors.force_noise_std", s.force_noise_std),
+            ("sensors.torque_noise_std", s.torque_noise_std),
+            ("sensors.delay_s", s.delay_s),
+        ] {
+            check_nonneg(w, x)?;
+        }
+        if !s.force_bias.iter().chain(s.sensor_frame_rotation_rpy.iter()).all(|x| x.is_finite()) {
+            return Err(SimError::Config("sensor bias / frame rotation must be finite".into()));
+        }
+        let nrm = plane.normal.norm();
+        if !((nrm - 1.0).abs() < 1e-9 && plane.offset.is_finite()) {
+            return Err(SimError::Config(format!("plane normal must be unit (|n| = {nrm}) and offset finite")));
+        }
+        if let Some(j) = cfg.reset_joint {
+            if j >= n {
+                return Err(SimError::Config(format!("reset_joint {j} out of range (n = {n})")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A per-joint plant vector: empty = the URDF values (`urdf(i)`), one value = the same for
+/// every joint, else one per joint; finite and ≥ 0.
+pub(crate) fn per_joint(name: &str, v: &[f64], urdf: impl Fn(usize) -> f64, n: usize) -> Result<Vec<f64>, SimError> {
+    let out: Vec<f64> = match v.len() {
+        0 => (0..n).map(urdf).collect(),
+        1 => vec![v[0]; n],
+        l if l == n => v.to_vec(),
+        l => {
+            return Err(SimError::Config(format!("plant.{name} has {l} values, the model has {n} joints")));
+        }
+    };
+    if out.iter().any(|c| !(c.is_finite() && *c >= 0.0)) {
+        return Err(SimError::Config(format!("plant.{name} must be finite and ≥ 0")));
+    }
+    Ok(out)
+}
+
+
+impl PlantConfig {
+    /// The plant from the nominal `model`: masses and inertias scaled, the tool payload
+    /// attached, and the viscous and Coulomb friction per joint (see [`per_joint`]).
+    pub(crate) fn build(&self, model: &arm::Model) -> Result<(arm::Model, Vec<f64>, Vec<f64>), SimError> {
+        let n = model.nv();
+        let mut plant = model.with_mass_scale(self.mass_scale, self.inertia_scale);
+        let pi = self.payload_inertia;
+        if self.payload_mass > 0.0 || pi.iter().any(|&x| x != 0.0) {
+            let inertia = nalgebra::Matrix3::new(pi[0], pi[3], pi[4], pi[3], pi[1], pi[5], pi[4], pi[5], pi[2]);
+            plant = plant.with_tool_payload(self.payload_mass, nalgebra::Vector3::from(self.payload_com), inertia);
+        }
+        let dynj = model.joint_dynamics();
+        let viscous = per_joint("viscous", &self.viscous, |i| dynj.get(i).map_or(0.0, |d| d.damping), n)?;
+        let coulomb = per_joint("coulomb", &self.coulomb, |i| dynj.get(i).map_or(0.0, |d| d.friction), n)?;
+        Ok((plant, viscous, coulomb))
     }
 }

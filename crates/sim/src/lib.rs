@@ -33,14 +33,18 @@
 pub mod config;
 pub mod delay;
 pub mod dynamics;
+mod energy;
 pub mod linalg;
 pub mod ode;
 pub mod rng;
+mod roots;
+pub mod measurement;
 mod sim;
 pub mod start;
 
 pub use config::{ContactModel, Integrator, PlantConfig, SensorConfig, SimConfig};
-pub use sim::{ContactEvents, Measurement, Simulator, MAX_EVENTS_PER_STEP};
+pub use measurement::{ContactEvents, Measurement};
+pub use sim::{Simulator, MAX_EVENTS_PER_STEP};
 pub use start::holding_torque;
 
 /// Simulator errors.

@@ -11,6 +11,7 @@ use crate::delay::DelayLine;
 use crate::dynamics::{Dynamics, Mode};
 use crate::linalg::dot;
 use crate::ode::{dopri_factor, Dopri5, Rk4};
+use crate::measurement::{ContactEvents, Measurement};
 use crate::rng::Rng;
 use crate::SimError;
 
@@ -19,62 +20,6 @@ use crate::SimError;
 pub const MAX_EVENTS_PER_STEP: usize = 8;
 /// Maximum adaptive sub-steps inside one `dt`.
 const MAX_SUBSTEPS: usize = 200_000;
-
-/// One sensor reading, as a controller would receive it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Measurement {
-    /// Time stamp of the sample (s): the simulation time the plant was in this state
-    /// (earlier than [`Simulator::time`] by the configured delay).
-    pub t: f64,
-    /// Joint positions (rad), with noise.
-    pub q: Vec<f64>,
-    /// Joint velocities (rad/s), with noise.
-    pub v: Vec<f64>,
-    /// Force (N) on the F/T sensor, sensor frame — the contact force the environment
-    /// applies to the tool, `sensor_R_world · λ n`, plus bias and noise (what a
-    /// `geometry_msgs/WrenchStamped` in the sensor frame carries). With the sensor axes
-    /// aligned with the world and a horizontal table, pressing reads `force[2] = +λ`.
-    pub force: [f64; 3],
-    /// Torque (N·m) about the sensor origin, sensor frame (the contact is at the tool
-    /// origin, which is the sensor origin: noise only).
-    pub torque: [f64; 3],
-    /// `world_R_sensor` at the sample time (row-major), so that `R · force` is the force
-    /// in world axes.
-    pub frame_rotation: [[f64; 3]; 3],
-}
-
-impl Measurement {
-    /// Preallocated reading for `n` joints.
-    pub fn new(n: usize) -> Measurement {
-        Measurement {
-            t: 0.0,
-            q: vec![0.0; n],
-            v: vec![0.0; n],
-            force: [0.0; 3],
-            torque: [0.0; 3],
-            frame_rotation: [[0.0; 3]; 3],
-        }
-    }
-}
-
-/// Counters of contact events since the last reset.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ContactEvents {
-    /// Lift-offs (unilateral: λ reached 0 and the tool left the plane).
-    pub lift_offs: u64,
-    /// Landings (unilateral: plastic impacts).
-    pub landings: u64,
-    /// Located time of the last lift-off (s), NaN if none.
-    pub last_lift_off_t: f64,
-    /// Located time of the last landing (s), NaN if none.
-    pub last_landing_t: f64,
-}
-
-impl ContactEvents {
-    fn cleared() -> Self {
-        ContactEvents { lift_offs: 0, landings: 0, last_lift_off_t: f64::NAN, last_landing_t: f64::NAN }
-    }
-}
 
 struct EnergyWs {
     data: Data,
@@ -114,29 +59,6 @@ pub struct Simulator {
     energy_ws: RefCell<EnergyWs>,
 }
 
-fn per_joint(name: &str, v: &[f64], urdf: impl Fn(usize) -> f64, n: usize) -> Result<Vec<f64>, SimError> {
-    let out: Vec<f64> = match v.len() {
-        0 => (0..n).map(urdf).collect(),
-        1 => vec![v[0]; n],
-        l if l == n => v.to_vec(),
-        l => {
-            return Err(SimError::Config(format!("plant.{name} has {l} values, the model has {n} joints")));
-        }
-    };
-    if out.iter().any(|c| !(c.is_finite() && *c >= 0.0)) {
-        return Err(SimError::Config(format!("plant.{name} must be finite and ≥ 0")));
-    }
-    Ok(out)
-}
-
-fn check_nonneg(what: &str, x: f64) -> Result<(), SimError> {
-    if x.is_finite() && x >= 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::Config(format!("{what} must be finite and ≥ 0 (got {x})")))
-    }
-}
-
 impl Simulator {
     /// Build the plant from the nominal `model` and `cfg.plant` (mass/inertia scaling,
     /// tool payload, friction), with the contact plane `plane`. The state is all zeros
@@ -146,87 +68,17 @@ impl Simulator {
         if n == 0 {
             return Err(SimError::Config("model has no actuated joint".into()));
         }
-        if !(cfg.dt.is_finite() && cfg.dt > 0.0) {
-            return Err(SimError::Config(format!("dt must be finite and > 0 (got {})", cfg.dt)));
-        }
-        if let Integrator::Rk45 { rtol, atol } = cfg.integrator {
-            if !(rtol.is_finite() && atol.is_finite() && rtol >= 0.0 && atol >= 0.0 && rtol + atol > 0.0) {
-                return Err(SimError::Config("rk45 tolerances must be finite, ≥ 0, not both 0".into()));
-            }
-        }
-        check_nonneg("baumgarte_alpha", cfg.baumgarte_alpha)?;
-        check_nonneg("baumgarte_beta", cfg.baumgarte_beta)?;
-        check_nonneg("projection_tolerance", cfg.projection_tolerance)?;
+        cfg.validate(n, &plane)?;
         let (stiffness, damping, mode, unilateral_tol) = match cfg.contact {
             ContactModel::Bilateral => (0.0, 0.0, Mode::Constrained, None),
-            ContactModel::Unilateral { landing_tolerance_m } => {
-                if !(landing_tolerance_m.is_finite() && landing_tolerance_m > 0.0) {
-                    return Err(SimError::Config("landing_tolerance_m must be finite and > 0".into()));
-                }
-                (0.0, 0.0, Mode::Constrained, Some(landing_tolerance_m))
-            }
-            ContactModel::Compliant { stiffness, damping } => {
-                check_nonneg("contact stiffness", stiffness)?;
-                check_nonneg("contact damping", damping)?;
-                (stiffness, damping, Mode::Compliant, None)
-            }
+            ContactModel::Unilateral { landing_tolerance_m } => (0.0, 0.0, Mode::Constrained, Some(landing_tolerance_m)),
+            ContactModel::Compliant { stiffness, damping } => (stiffness, damping, Mode::Compliant, None),
         };
         let p = &cfg.plant;
-        for (w, x) in [("plant.mass_scale", p.mass_scale), ("plant.inertia_scale", p.inertia_scale)] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(SimError::Config(format!("{w} must be finite and > 0 (got {x})")));
-            }
-        }
-        check_nonneg("plant.payload_mass", p.payload_mass)?;
-        if !(p.coulomb_smoothing.is_finite() && p.coulomb_smoothing > 0.0) {
-            return Err(SimError::Config("plant.coulomb_smoothing must be finite and > 0".into()));
-        }
-        if !p.payload_com.iter().chain(p.payload_inertia.iter()).all(|x| x.is_finite()) {
-            return Err(SimError::Config("plant payload values must be finite".into()));
-        }
         let s = &cfg.sensors;
-        for (w, x) in [
-            ("sensors.q_noise_std", s.q_noise_std),
-            ("sensors.v_noise_std", s.v_noise_std),
-            ("sensors.force_noise_std", s.force_noise_std),
-            ("sensors.torque_noise_std", s.torque_noise_std),
-            ("sensors.delay_s", s.delay_s),
-        ] {
-            check_nonneg(w, x)?;
-        }
-        if !s.force_bias.iter().chain(s.sensor_frame_rotation_rpy.iter()).all(|x| x.is_finite()) {
-            return Err(SimError::Config("sensor bias / frame rotation must be finite".into()));
-        }
-        let nrm = plane.normal.norm();
-        if !((nrm - 1.0).abs() < 1e-9 && plane.offset.is_finite()) {
-            return Err(SimError::Config(format!("plane normal must be unit (|n| = {nrm}) and offset finite")));
-        }
-        if let Some(j) = cfg.reset_joint {
-            if j >= n {
-                return Err(SimError::Config(format!("reset_joint {j} out of range (n = {n})")));
-            }
-        }
-
-        let mut plant = model.with_mass_scale(p.mass_scale, p.inertia_scale);
-        let pi = p.payload_inertia;
-        if p.payload_mass > 0.0 || pi.iter().any(|&x| x != 0.0) {
-            let inertia = Matrix3::new(pi[0], pi[3], pi[4], pi[3], pi[1], pi[5], pi[4], pi[5], pi[2]);
-            plant = plant.with_tool_payload(p.payload_mass, Vector3::from(p.payload_com), inertia);
-        }
-        let dynj = model.joint_dynamics();
-        let viscous = per_joint("viscous", &p.viscous, |i| dynj.get(i).map_or(0.0, |d| d.damping), n)?;
-        let coulomb = per_joint("coulomb", &p.coulomb, |i| dynj.get(i).map_or(0.0, |d| d.friction), n)?;
-        let dynm = Dynamics::new(
-            plant,
-            plane,
-            viscous,
-            coulomb,
-            p.coulomb_smoothing,
-            cfg.baumgarte_alpha,
-            cfg.baumgarte_beta,
-            stiffness,
-            damping,
-        );
+        let (plant, viscous, coulomb) = p.build(model)?;
+        let (ba, bb) = (cfg.baumgarte_alpha, cfg.baumgarte_beta);
+        let dynm = Dynamics::new(plant, plane, viscous, coulomb, p.coulomb_smoothing, ba, bb, stiffness, damping);
         let cap = if s.delay_s > 0.0 { (s.delay_s / cfg.dt).ceil() as usize + 2 } else { 1 };
         let width = 2 * n + 12;
         let energy_ws = RefCell::new(EnergyWs { data: Data::new(&dynm.model), qs: vec![0.0; n] });
@@ -339,37 +191,9 @@ impl Simulator {
     pub fn energy(&self) -> f64 {
         let n = self.n;
         let ke = self.dynm.kinetic(&self.x[n..]);
-        let q = &self.x[..n];
-        let mut span: f64 = 0.0;
-        for i in 0..n {
-            span = span.max((q[i] - self.q_ref[i]).abs());
-        }
-        const XG: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
-        const WG: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
-        let segs = ((span / 0.2).ceil() as usize).clamp(1, 1000);
         let mut ws = self.energy_ws.borrow_mut();
         let EnergyWs { data, qs } = &mut *ws;
-        let mut v_pot = 0.0;
-        for k in 0..segs {
-            let a = k as f64 / segs as f64;
-            let b = (k + 1) as f64 / segs as f64;
-            let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-            for j in 0..4 {
-                for sgn in [-1.0, 1.0] {
-                    let s = mid + sgn * half * XG[j];
-                    for i in 0..n {
-                        qs[i] = self.q_ref[i] + s * (q[i] - self.q_ref[i]);
-                    }
-                    let g = arm::compute_gravity(&self.dynm.model, data, qs);
-                    let mut gd = 0.0;
-                    for i in 0..n {
-                        gd += g[i] * (q[i] - self.q_ref[i]);
-                    }
-                    v_pot += WG[j] * half * gd;
-                }
-            }
-        }
-        ke + v_pot
+        ke + crate::energy::potential(&self.dynm.model, data, qs, &self.q_ref, &self.x[..n])
     }
 
     /// Set the state. For rigid contact (bilateral; unilateral when Φ(q0) ≤ the landing
@@ -692,45 +516,16 @@ impl Simulator {
             Mode::Free => self.unilateral_tol.unwrap_or(1e-12),
             _ => 1e-9,
         };
-        // bracket [a, b]: g(a) ≥ 0 (before the event), g(b) < 0 (after); the trial end
-        // state (still in x_new) is the first after-side candidate.
-        let (mut a, mut ga) = (0.0, g0.max(0.0));
-        let (mut b, mut gb) = (h, g1);
+        // the trial end state (still in x_new) is the first after-side candidate
         self.x_best.copy_from_slice(&self.x_new);
-        let mut best_s = h;
-        let mut side = 0i32;
-        for _ in 0..80 {
-            if gb.abs() <= tol || (b - a) <= 1e-15 * h.max(1e-300) {
-                break;
-            }
-            let mut s = if ga - gb != 0.0 { b - gb * (b - a) / (gb - ga) } else { 0.5 * (a + b) };
-            if !(s > a && s < b) {
-                s = 0.5 * (a + b);
-            }
+        crate::roots::illinois(h, g0.max(0.0), g1, tol, |s| {
             let (lam_s, _) = self.trial(s, true)?;
             let gs = self.event_value(lam_s);
             if gs < 0.0 || gs.abs() <= tol {
-                b = s;
-                gb = gs;
-                best_s = s;
                 self.x_best.copy_from_slice(&self.x_try);
-                if side == -1 {
-                    ga *= 0.5;
-                }
-                side = -1;
-                if gs.abs() <= tol {
-                    break;
-                }
-            } else {
-                a = s;
-                ga = gs;
-                if side == 1 {
-                    gb *= 0.5;
-                }
-                side = 1;
             }
-        }
-        Ok(best_s)
+            Ok(gs)
+        })
     }
 
     /// Landing: put q on Φ = 0 (Newton along Jᵀ) and apply the plastic impulse
