@@ -1,6 +1,12 @@
 //! The plant's potential energy, for the energy-balance tests and diagnostics.
 use arm::{Data, Model};
 
+/// Scratch of [`potential`] (the simulator's `energy` is `&self`: behind a `RefCell`).
+pub(crate) struct EnergyWs {
+    pub(crate) data: Data,
+    pub(crate) qs: Vec<f64>,
+}
+
 /// `V(q) = ∫ g(s)ᵀ ds` along the straight joint-space segment from `q_ref` to `q` (g =
 /// ∂V/∂q is the gravity torque of `model`), by composite 8-point Gauss–Legendre
 /// quadrature (≈ 1e-14 relative; segments of at most 0.2 rad). `qs` is scratch of n

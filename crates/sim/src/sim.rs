@@ -4,11 +4,12 @@
 use std::cell::RefCell;
 
 use arm::{Data, Model, Plane};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Matrix3;
 
 use crate::config::{ContactModel, Integrator, SimConfig};
 use crate::delay::DelayLine;
 use crate::dynamics::{Dynamics, Mode};
+use crate::energy::EnergyWs;
 use crate::linalg::dot;
 use crate::ode::{dopri_factor, Dopri5, Rk4};
 use crate::measurement::{ContactEvents, Measurement};
@@ -20,11 +21,6 @@ use crate::SimError;
 pub const MAX_EVENTS_PER_STEP: usize = 8;
 /// Maximum adaptive sub-steps inside one `dt`.
 const MAX_SUBSTEPS: usize = 200_000;
-
-struct EnergyWs {
-    data: Data,
-    qs: Vec<f64>,
-}
 
 /// Simulator of the constrained arm (paper eq. 14); see the crate documentation.
 pub struct Simulator {
@@ -322,8 +318,6 @@ impl Simulator {
             }
         }
     }
-
-    // ------------------------------------------------------------------ internals
 
     fn check_tau(&self, tau: &[f64]) -> Result<(), SimError> {
         if tau.len() != self.n {
