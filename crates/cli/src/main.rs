@@ -1,7 +1,9 @@
 //! `hybrid-smc`: one executable, one subcommand per job.
 //!
-//! Each subcommand lives in its own module; `main` only dispatches and maps errors to
-//! exit codes (2 = bad input or configuration, 1 = runtime failure / not converged).
+//! Each subcommand lives in its own module (this crate's `model`, `simulate`, `demo`;
+//! the nodes and the ROS 2 client commands in crate `node`), every one parsed by clap;
+//! `main` only dispatches. Exit codes: 2 = bad input or configuration, 1 = runtime
+//! failure / not converged.
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -22,29 +24,13 @@ enum Cmd {
     /// Closed loop in one process (no DDS): simulator + controller, writes summary, trace, figures.
     Simulate(simulate::Args),
     /// ROS 2 node `hybrid_smc_controller` (accepts `--ros-args ...`).
-    #[command(disable_help_flag = true)]
-    Controller {
-        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-        args: Vec<String>,
-    },
+    Controller(node::controller::ControllerArgs),
     /// ROS 2 node `constrained_arm_sim` (accepts `--ros-args ...`).
-    #[command(disable_help_flag = true)]
-    Sim {
-        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-        args: Vec<String>,
-    },
+    Sim(node::sim_node::SimArgs),
     /// Call a std_srvs/Trigger service of the nodes: `call rearm`, `call reset` (a ROS 2 client without ROS 2).
-    #[command(disable_help_flag = true)]
-    Call {
-        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-        args: Vec<String>,
-    },
+    Call(node::CallArgs),
     /// `param list | get NAME... | set NAME:=VALUE...` on a node's parameter services (ros2-client).
-    #[command(disable_help_flag = true)]
-    Param {
-        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-        args: Vec<String>,
-    },
+    Param(node::ParamArgs),
     /// Start sim and controller as two processes over DDS and report convergence.
     Demo(demo::DemoArgs),
 }
@@ -54,10 +40,10 @@ fn main() -> ExitCode {
     match cli.cmd {
         Cmd::Model(a) => model::run(a),
         Cmd::Simulate(a) => simulate::run(a),
-        Cmd::Controller { args } => node::controller_main(args),
-        Cmd::Sim { args } => node::sim_main(args),
+        Cmd::Controller(a) => node::controller_main(a),
+        Cmd::Sim(a) => node::sim_main(a),
         Cmd::Demo(a) => demo::demo_main(a),
-        Cmd::Call { args } => node::call_main(args),
-        Cmd::Param { args } => node::param_main(args),
+        Cmd::Call(a) => node::call_main(a),
+        Cmd::Param(a) => node::param_main(a),
     }
 }

@@ -9,12 +9,13 @@ pub mod ros_cli;
 pub mod rt;
 pub mod sim_node;
 pub mod dual_service;
+pub mod handoff;
 pub mod param_service;
 pub mod trigger_service;
 pub mod validate;
 
 pub use controller::controller_main;
-pub use ros_cli::{call_main, param_main};
+pub use ros_cli::{call_main, param_main, CallArgs, ParamArgs};
 pub use sim_node::sim_main;
 
 /// tracing to stderr, `RUST_LOG` or info.

@@ -96,46 +96,32 @@ pub fn call_trigger(service: &str, timeout: Duration) -> Result<Option<TriggerRe
     }
 }
 
-/// `hybrid-smc call …`
-pub fn call_main(args: Vec<String>) -> ExitCode {
-    crate::init_logging();
-    let mut what = None;
-    let mut ns = "/".to_string();
-    let mut timeout = 10.0f64;
-    let mut i = 0;
-    while i < args.len() {
-        match args[i].as_str() {
-            "-h" | "--help" => {
-                println!("{CALL_USAGE}");
-                return ExitCode::SUCCESS;
-            }
-            "--ns" | "--timeout" if i + 1 >= args.len() => {
-                eprintln!("hybrid-smc call: {} needs a value\n{CALL_USAGE}", args[i]);
-                return ExitCode::from(2);
-            }
-            "--ns" => {
-                ns = absolute_name(&args[i + 1]);
-                i += 1;
-            }
-            "--timeout" => {
-                match timeout_arg("call", &args[i + 1]) {
-                    Ok(t) => timeout = t,
-                    Err(code) => return code,
-                }
-                i += 1;
-            }
-            a if what.is_none() && !a.starts_with('-') => what = Some(a.to_string()),
-            a => {
-                eprintln!("hybrid-smc call: unexpected argument '{a}'\n{CALL_USAGE}");
-                return ExitCode::from(2);
-            }
-        }
-        i += 1;
+/// Seconds in (0, 3600].
+fn timeout_secs(v: &str) -> Result<f64, String> {
+    match v.parse::<f64>() {
+        Ok(t) if t.is_finite() && t > 0.0 && t <= 3600.0 => Ok(t),
+        _ => Err(format!("'{v}' is not a number of seconds in (0, 3600]")),
     }
-    let Some(what) = what else {
-        eprintln!("hybrid-smc call: which service?\n{CALL_USAGE}");
-        return ExitCode::from(2);
-    };
+}
+
+/// The command line of `hybrid-smc call` (clap).
+#[derive(clap::Args, Debug, Clone)]
+#[command(about = "Call a std_srvs/srv/Trigger service of the nodes", after_help = CALL_USAGE)]
+pub struct CallArgs {
+    /// rearm (= <ns>/hybrid_smc_controller/rearm), reset (= <ns>/constrained_arm_sim/reset) or an absolute service name.
+    pub service: String,
+    /// Namespace of the node (for rearm / reset).
+    #[arg(long, default_value = "/", value_parser = |s: &str| Ok::<_, String>(absolute_name(s)))]
+    pub ns: String,
+    /// Seconds to wait for the answer.
+    #[arg(long, default_value_t = 10.0, value_parser = timeout_secs)]
+    pub timeout: f64,
+}
+
+/// `hybrid-smc call …`
+pub fn call_main(a: CallArgs) -> ExitCode {
+    crate::init_logging();
+    let CallArgs { service: what, ns, timeout } = a;
     let service = service_name(&what, &ns);
     if !service.starts_with('/') {
         eprintln!("hybrid-smc call: '{what}' is neither rearm, reset nor an absolute service name\n{CALL_USAGE}");
@@ -208,49 +194,47 @@ pub fn show(v: &ros2_client::ParameterValue) -> String {
     }
 }
 
+/// What `hybrid-smc param` does.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamVerb {
+    List,
+    Get,
+    Set,
+}
+
+/// The command line of `hybrid-smc param` (clap).
+#[derive(clap::Args, Debug, Clone)]
+#[command(about = "list | get NAME... | set NAME:=VALUE... on a node's parameter services", after_help = PARAM_USAGE)]
+pub struct ParamArgs {
+    pub verb: ParamVerb,
+    /// Names (get) or NAME:=VALUE (set).
+    pub items: Vec<String>,
+    /// The node (default /hybrid_smc_controller).
+    #[arg(long, value_parser = |s: &str| Ok::<_, String>(absolute_name(s)))]
+    pub node: Option<String>,
+    /// Seconds to wait for the answers.
+    #[arg(long, default_value_t = 10.0, value_parser = timeout_secs)]
+    pub timeout: f64,
+}
+
 /// `hybrid-smc param …`
-pub fn param_main(args: Vec<String>) -> ExitCode {
+pub fn param_main(a: ParamArgs) -> ExitCode {
     use ros2_client::rcl_interfaces as rcl;
     crate::init_logging();
-    let mut node_fqn = format!("/{}", crate::controller::NODE_NAME);
-    let mut timeout = 10.0f64;
-    let mut rest = Vec::new();
-    let mut i = 0;
-    while i < args.len() {
-        match args[i].as_str() {
-            "-h" | "--help" => {
-                println!("{PARAM_USAGE}");
-                return ExitCode::SUCCESS;
-            }
-            "--node" | "--timeout" if i + 1 >= args.len() => {
-                eprintln!("hybrid-smc param: {} needs a value\n{PARAM_USAGE}", args[i]);
-                return ExitCode::from(2);
-            }
-            "--node" => {
-                node_fqn = absolute_name(&args[i + 1]);
-                i += 1;
-            }
-            "--timeout" => {
-                match timeout_arg("param", &args[i + 1]) {
-                    Ok(t) => timeout = t,
-                    Err(code) => return code,
-                }
-                i += 1;
-            }
-            a => rest.push(a.to_string()),
-        }
-        i += 1;
+    let node_fqn = a.node.clone().unwrap_or_else(|| format!("/{}", crate::controller::NODE_NAME));
+    let timeout = a.timeout;
+    let items = a.items.clone();
+    let verb = match a.verb {
+        ParamVerb::List => "list",
+        ParamVerb::Get => "get",
+        ParamVerb::Set => "set",
     }
-    let Some(verb) = rest.first().cloned() else {
-        eprintln!("hybrid-smc param: list, get or set?\n{PARAM_USAGE}");
-        return ExitCode::from(2);
-    };
-    let items = rest[1..].to_vec();
+    .to_string();
     let mut sets: Vec<(String, String)> = vec![];
-    match verb.as_str() {
-        "list" if items.is_empty() => {}
-        "get" if !items.is_empty() => {}
-        "set" if !items.is_empty() => {
+    match a.verb {
+        ParamVerb::List if items.is_empty() => {}
+        ParamVerb::Get if !items.is_empty() => {}
+        ParamVerb::Set if !items.is_empty() => {
             for it in &items {
                 match it.split_once(":=") {
                     Some((k, v)) if !k.is_empty() => sets.push((k.to_string(), v.to_string())),
@@ -366,13 +350,3 @@ fn absolute_name(name: &str) -> String {
     }
 }
 
-/// The `--timeout` value of subcommand `cmd`: seconds in (0, 3600], else a message and exit 2.
-fn timeout_arg(cmd: &str, v: &str) -> Result<f64, ExitCode> {
-    match v.parse::<f64>() {
-        Ok(t) if t.is_finite() && t > 0.0 && t <= 3600.0 => Ok(t),
-        _ => {
-            eprintln!("hybrid-smc {cmd}: --timeout '{v}' is not a number of seconds in (0, 3600]");
-            Err(ExitCode::from(2))
-        }
-    }
-}

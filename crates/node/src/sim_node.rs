@@ -111,24 +111,41 @@ param_table! {
     publish_clock: bool = "publish_clock", Bool, "true", Check::Any, Len::Any, "", false, "Publish /clock (sim time)";
 }
 
-fn usage() -> String {
-    format!(
-        "usage: hybrid-smc sim [--print-params | --print-params-yaml] [--ros-args -p name:=value --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to]\n\nParameters:\n{}",
-        params::markdown(SIM_PARAMS)
-    )
+/// The command line of `hybrid-smc sim` (clap); the ROS arguments follow `--ros-args`.
+#[derive(clap::Parser, Debug, Clone, Default)]
+#[command(name = "hybrid-smc sim", about = "ROS 2 node constrained_arm_sim: the constrained arm", after_help = "Parameters: --print-params")]
+pub struct SimArgs {
+    /// Print the parameter table (markdown) and exit.
+    #[arg(long)]
+    pub print_params: bool,
+    /// Print every parameter with its default as a ROS 2 parameter file and exit.
+    #[arg(long)]
+    pub print_params_yaml: bool,
+    /// ROS arguments: --ros-args -p name:=value --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true, value_name = "--ros-args ...")]
+    pub ros_args: Vec<String>,
 }
 
-/// The command line resolved: ROS arguments, and every parameter's value (declared
-/// on the node, so the parameter services list and describe them).
+/// The command line (as after `hybrid-smc sim`) resolved: ROS arguments, and every
+/// parameter's value (declared on the node, so the parameter services list and describe
+/// them). Err = (message, exit code; 0 for `--print-*` and `--help`).
 pub fn configure(args: &[String]) -> Result<(RosArgs, Values), (String, u8)> {
-    let ra = RosArgs::parse(args).map_err(|e| (format!("{e}\n{}", usage()), 2))?;
-    for o in &ra.other {
-        match o.as_str() {
-            "--help" | "-h" => return Err((usage(), 0)),
-            "--print-params" => return Err((params::markdown(SIM_PARAMS), 0)),
-            "--print-params-yaml" => return Err((params::yaml_file(NODE_NAME, SIM_PARAMS), 0)),
-            _ => return Err((format!("unknown argument '{o}'\n{}", usage()), 2)),
-        }
+    use clap::Parser;
+    let a = SimArgs::try_parse_from(std::iter::once("sim".to_string()).chain(args.iter().cloned())).map_err(|e| (e.to_string(), if e.use_stderr() { 2 } else { 0 }))?;
+    configure_args(&a)
+}
+
+/// [`configure`] of parsed arguments.
+pub fn configure_args(a: &SimArgs) -> Result<(RosArgs, Values), (String, u8)> {
+    if a.print_params {
+        return Err((params::markdown(SIM_PARAMS), 0));
+    }
+    if a.print_params_yaml {
+        return Err((params::yaml_file(NODE_NAME, SIM_PARAMS), 0));
+    }
+    let ra = RosArgs::parse(&a.ros_args).map_err(|e| (format!("{e} (hybrid-smc sim --help)"), 2))?;
+    if let Some(o) = ra.other.first() {
+        return Err((format!("unknown argument '{o}' (hybrid-smc sim --help)"), 2));
     }
     let fqn = crate::controller::fqn(&ra, NODE_NAME);
     let vals = params::resolve(SIM_PARAMS, &ra, &fqn).map_err(|e| (e.to_string(), 2))?;
@@ -196,10 +213,10 @@ pub fn build_plant(values: &Values) -> Result<Plant, String> {
     Ok(Plant { p, model, plane, simu, q0, hold_tau })
 }
 
-pub fn sim_main(args: Vec<String>) -> ExitCode {
+pub fn sim_main(args: SimArgs) -> ExitCode {
     rt::set_default_thread_stack();
     crate::init_logging();
-    let (ra, vals) = match configure(&args) {
+    let (ra, vals) = match configure_args(&args) {
         Ok(x) => x,
         Err((msg, code)) => {
             if code == 0 {

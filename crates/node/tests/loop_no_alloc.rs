@@ -10,7 +10,6 @@
 use std::sync::Arc;
 
 use node::controller::{self, ControlLoop, Stats, WrenchSample};
-use node::dds::Mailbox;
 use node::validate::JointSample;
 
 #[global_allocator]
@@ -22,8 +21,8 @@ const MS: i64 = 1_000_000;
 
 struct Rig {
     lp: ControlLoop,
-    rearm_out: Arc<Mailbox<control::RearmOutcome>>,
-    live: Arc<controller::live::LiveBox>,
+    rearm_out: node::handoff::Reader<control::RearmOutcome>,
+    live: node::handoff::Writer<control::LiveControl>,
     sp_tx: std::sync::mpsc::SyncSender<control::SetpointRequest>,
     events: std::sync::mpsc::Receiver<control::Event>,
     cfg: control::Config,
@@ -47,10 +46,10 @@ impl Rig {
         let c = controller::configure(&args).unwrap_or_else(|(m, _)| panic!("{m}"));
         let (_, pipeline) = control::build(&c.values, c.urdf.clone()).unwrap();
         let mut lp = ControlLoop::new(pipeline, Arc::new(Stats::default()));
-        let rearm_out = Arc::new(Mailbox::new(control::RearmOutcome::default()));
-        lp.attach_rearm_outcome(rearm_out.clone());
-        let live = Arc::new(controller::live::LiveBox::new(c.cfg.live()));
-        lp.attach_live(live.clone());
+        let (rearm_w, rearm_out) = node::handoff::channel(control::RearmOutcome::default());
+        lp.attach_rearm_outcome(rearm_w);
+        let (live, live_r) = node::handoff::channel(c.cfg.live());
+        lp.attach_live(live_r);
         let (sp_tx, sp_rx) = std::sync::mpsc::sync_channel(controller::QUEUE);
         lp.attach_setpoints(sp_rx);
         let (ev_tx, events) = std::sync::mpsc::sync_channel(controller::QUEUE);
@@ -121,7 +120,7 @@ fn control_period_allocates_nothing_on_any_path() {
     lc.gains.wm[0] = 45.0;
     lc.gains.c[2] = 6.0;
     lc.sp_rate.max_force_rate = 50.0;
-    r.live.publish(lc);
+    r.live.write(lc);
     let (n, st, _) = r.period(true, false);
     total += n;
     assert_eq!(st, safety::State::Running);
@@ -130,7 +129,7 @@ fn control_period_allocates_nothing_on_any_path() {
     assert_eq!(stats(&r).0, 1);
     let mut bad = lc;
     bad.gains.beta[1] = 1.0; // outside Algorithm 1's [0.5, 1): the law refuses, nothing changes
-    r.live.publish(bad);
+    r.live.write(bad);
     let (n, _, _) = r.period(true, false);
     total += n;
     assert_eq!(r.lp.pipeline.law().live_gains(), lc.gains);
@@ -157,8 +156,8 @@ fn control_period_allocates_nothing_on_any_path() {
     total += n;
     assert!(matches!(st, safety::State::Faulted(_)));
     assert_eq!(r.lp.pipeline.supervisor().last_refusal(), Some(safety::RearmRefusal::JointStatesStale));
-    let (k_refused, o) = r.rearm_out.get();
-    assert_eq!(k_refused, 1, "one outcome per re-arm request");
+    let o = r.rearm_out.newer().expect("one outcome per re-arm request");
+    assert!(r.rearm_out.newer().is_none(), "exactly one outcome per re-arm request");
     assert!(!o.accepted && o.refusal == Some(safety::RearmRefusal::JointStatesStale), "{o:?}");
     assert!(!controller::rearm_response(&o, &[]).0);
     // fresh data alone: no silent resume
@@ -171,13 +170,12 @@ fn control_period_allocates_nothing_on_any_path() {
     let (n, st, _) = r.period(true, true);
     total += n;
     assert_eq!(st, safety::State::Running);
-    let (k, o) = r.rearm_out.get();
-    assert_eq!(k, k_refused + 1);
+    let o = r.rearm_out.newer().expect("the outcome of the second request");
     assert!(o.accepted && !o.already_running && o.refusal.is_none(), "{o:?}");
     // a second request while running: accepted as "already running"
     let (n, _, _) = r.period(true, true);
     total += n;
-    let (_, o) = r.rearm_out.get();
+    let o = r.rearm_out.newer().expect("the outcome of the third request");
     assert!(o.accepted && o.already_running, "{o:?}");
     for _ in 0..20 {
         let (n, _, _) = r.period(true, false);

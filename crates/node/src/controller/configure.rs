@@ -21,11 +21,32 @@ impl Configured {
     }
 }
 
-fn usage() -> String {
-    format!(
-        "usage: hybrid-smc controller [--print-params | --print-params-yaml | --print-qos] [--rt-priority N] [--lock-memory] [--cpu-affinity LIST] [--ros-args -p name:=value --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to]\n\nParameters:\n{}",
-        params::markdown(TABLE)
-    )
+/// The command line of `hybrid-smc controller` (clap); the ROS arguments follow
+/// `--ros-args` as in any ROS 2 node.
+#[derive(clap::Parser, Debug, Clone, Default)]
+#[command(name = "hybrid-smc controller", about = "ROS 2 node hybrid_smc_controller: the deployed tick at a fixed rate", after_help = "Parameters: --print-params")]
+pub struct ControllerArgs {
+    /// Print the parameter table (markdown) and exit.
+    #[arg(long)]
+    pub print_params: bool,
+    /// Print every parameter with its default as a ROS 2 parameter file and exit.
+    #[arg(long)]
+    pub print_params_yaml: bool,
+    /// Print the QoS of every topic and exit.
+    #[arg(long)]
+    pub print_qos: bool,
+    /// SCHED_FIFO priority of the control thread; a refusal is fatal (sets rt.priority and rt.priority_required).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(i64).range(1..=99))]
+    pub rt_priority: Option<i64>,
+    /// mlockall at start (rt.lock_memory).
+    #[arg(long)]
+    pub lock_memory: bool,
+    /// Pin the control thread to these CPUs, e.g. 0,2-3 (rt.cpu_affinity).
+    #[arg(long, value_name = "LIST", value_parser = |s: &str| rt::parse_cpu_list(s).map(|_| s.to_string()))]
+    pub cpu_affinity: Option<String>,
+    /// ROS arguments: --ros-args -p name:=value --params-file FILE -r __ns:=/ns -r __node:=name -r from:=to
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true, value_name = "--ros-args ...")]
+    pub ros_args: Vec<String>,
 }
 
 /// `/ns/name` of a node.
@@ -62,42 +83,43 @@ pub fn config_of(values: &Values) -> Result<(Config, arm::Model), String> {
     Ok((cfg, urdf))
 }
 
-/// Parses the command line and the parameters; Err = (message, exit code; 0 for the
-/// `--print-*` and `--help` answers).
+/// Parses the command line (as after `hybrid-smc controller`) and the parameters; Err =
+/// (message, exit code; 0 for the `--print-*` and `--help` answers).
 pub fn configure(args: &[String]) -> Result<Configured, (String, u8)> {
-    let ra = RosArgs::parse(args).map_err(|e| (format!("{e}\n{}", usage()), 2))?;
-    // real-time flags (override rt.* parameters): --rt-priority N, --lock-memory, --cpu-affinity LIST
+    use clap::Parser;
+    let a = ControllerArgs::try_parse_from(std::iter::once("controller".to_string()).chain(args.iter().cloned())).map_err(|e| {
+        let code = if e.use_stderr() { 2 } else { 0 };
+        (e.to_string(), code)
+    })?;
+    configure_args(&a)
+}
+
+/// [`configure`] of parsed arguments.
+pub fn configure_args(a: &ControllerArgs) -> Result<Configured, (String, u8)> {
+    if a.print_params {
+        return Err((params::markdown(TABLE), 0));
+    }
+    if a.print_params_yaml {
+        return Err((params::yaml_file(NODE_NAME, TABLE), 0));
+    }
+    if a.print_qos {
+        return Err((qos::docs().to_string(), 0));
+    }
+    let ra = RosArgs::parse(&a.ros_args).map_err(|e| (format!("{e} (hybrid-smc controller --help)"), 2))?;
+    if let Some(o) = ra.other.first() {
+        return Err((format!("unknown argument '{o}' (hybrid-smc controller --help)"), 2));
+    }
     let mut extra: Vec<(&str, String)> = Vec::new();
-    let mut i = 0;
-    while i < ra.other.len() {
-        let o = ra.other[i].as_str();
-        let next = |i: usize| ra.other.get(i + 1).cloned().ok_or_else(|| (format!("{o} needs a value\n{}", usage()), 2u8));
-        match o {
-            "--help" | "-h" => return Err((usage(), 0)),
-            "--print-params" => return Err((params::markdown(TABLE), 0)),
-            "--print-params-yaml" => return Err((params::yaml_file(NODE_NAME, TABLE), 0)),
-            "--print-qos" => return Err((qos::docs().to_string(), 0)),
-            "--rt-priority" => {
-                let v = next(i)?;
-                let n: i64 = v.parse().map_err(|_| (format!("--rt-priority: '{v}' is not an integer in [1, 99]"), 2u8))?;
-                if !(1..=99).contains(&n) {
-                    return Err((format!("--rt-priority: {n} is not allowed; allowed: [1, 99]"), 2));
-                }
-                // asked for on the command line: a refusal is fatal
-                extra.push(("rt.priority", n.to_string()));
-                extra.push(("rt.priority_required", "true".into()));
-                i += 1;
-            }
-            "--lock-memory" => extra.push(("rt.lock_memory", "true".into())),
-            "--cpu-affinity" => {
-                let v = next(i)?;
-                rt::parse_cpu_list(&v).map_err(|e| (format!("--cpu-affinity: {e}"), 2u8))?;
-                extra.push(("rt.cpu_affinity", format!("\"{v}\"")));
-                i += 1;
-            }
-            _ => return Err((format!("unknown argument '{o}'\n{}", usage()), 2)),
-        }
-        i += 1;
+    if let Some(n) = a.rt_priority {
+        // asked for on the command line: a refusal is fatal
+        extra.push(("rt.priority", n.to_string()));
+        extra.push(("rt.priority_required", "true".into()));
+    }
+    if a.lock_memory {
+        extra.push(("rt.lock_memory", "true".into()));
+    }
+    if let Some(v) = &a.cpu_affinity {
+        extra.push(("rt.cpu_affinity", format!("\"{v}\"")));
     }
     let mut values = params::resolve(TABLE, &ra, &fqn(&ra, NODE_NAME)).map_err(|e| (e.to_string(), 2))?;
     for (k, v) in &extra {

@@ -11,45 +11,17 @@
 //! ([`control::Config::from_values`]) and the run-time rules
 //! ([`control::Config::live_change_allowed`]) → set action: [`ControllerLive::apply`]
 //! hands the values over — setpoint rules to the receiver thread (single-slot mailbox),
-//! gains and ramp-rate limits to the control thread through [`LiveBox`] (a `Copy` value
-//! plus a version number: the control thread pays one atomic load per period and applies
-//! a new value between two steps, allocation-free: `hybrid::Controller::set_gains`).
-use std::sync::atomic::{AtomicU64, Ordering};
+//! gains and ramp-rate limits to the control thread through a lock-free hand-over
+//! (`crate::handoff`: the control thread pays one atomic load per period and applies a
+//! new value between two steps, allocation-free: `hybrid::Controller::set_gains`).
 use std::sync::{Arc, Mutex};
 
 use control::{Config, LiveControl};
 
 use super::snapshot::SetpointRules;
 use crate::dds::Mailbox;
+use crate::handoff::Writer;
 use crate::params::{LiveParams, Value, Values};
-
-/// Hand-over to the control thread: newest [`LiveControl`] plus a version.
-pub struct LiveBox {
-    version: AtomicU64,
-    slot: Mailbox<LiveControl>,
-}
-
-impl LiveBox {
-    pub fn new(init: LiveControl) -> LiveBox {
-        LiveBox { version: AtomicU64::new(0), slot: Mailbox::new(init) }
-    }
-    /// Hands a new value over (any thread).
-    pub fn publish(&self, c: LiveControl) {
-        self.slot.put(c);
-        self.version.fetch_add(1, Ordering::Release);
-    }
-    /// For the control thread: the newest value if it is newer than `seen` (one atomic
-    /// load when nothing changed). Allocation-free.
-    #[inline]
-    pub fn newer(&self, seen: &mut u64) -> Option<LiveControl> {
-        let v = self.version.load(Ordering::Acquire);
-        if v == *seen {
-            return None;
-        }
-        *seen = v;
-        Some(self.slot.get().1)
-    }
-}
 
 /// The receiver's share of a configuration.
 pub fn setpoint_rules(cfg: &Config) -> SetpointRules {
@@ -61,12 +33,12 @@ pub struct ControllerLive {
     state: Mutex<(Values, Config)>,
     urdf: arm::Model,
     rules: Arc<Mailbox<SetpointRules>>,
-    control: Arc<LiveBox>,
+    control: Mutex<Writer<LiveControl>>,
 }
 
 impl ControllerLive {
-    pub fn new(vals: Values, cfg: Config, urdf: arm::Model, rules: Arc<Mailbox<SetpointRules>>, control: Arc<LiveBox>) -> ControllerLive {
-        ControllerLive { state: Mutex::new((vals, cfg)), urdf, rules, control }
+    pub fn new(vals: Values, cfg: Config, urdf: arm::Model, rules: Arc<Mailbox<SetpointRules>>, control: Writer<LiveControl>) -> ControllerLive {
+        ControllerLive { state: Mutex::new((vals, cfg)), urdf, rules, control: Mutex::new(control) }
     }
 
     /// The current values with `changes`, checked as a whole (as at start).
@@ -112,7 +84,7 @@ impl LiveParams for ControllerLive {
             self.rules.put(setpoint_rules(new));
         }
         if new.live() != old.1.live() {
-            self.control.publish(new.live());
+            self.control.lock().unwrap_or_else(|e| e.into_inner()).write(new.live());
         }
         drop(st);
         tracing::info!("parameter '{name}' set to {v} at run time");
@@ -124,41 +96,40 @@ impl LiveParams for ControllerLive {
 mod tests {
     use super::*;
 
-    fn setup() -> (ControllerLive, Arc<Mailbox<SetpointRules>>, Arc<LiveBox>) {
+    fn setup() -> (ControllerLive, Arc<Mailbox<SetpointRules>>, crate::handoff::Reader<LiveControl>) {
         let urdf = format!("{}/../../config/arm4dof.urdf", env!("CARGO_MANIFEST_DIR"));
         let args: Vec<String> = ["--ros-args", "-p", &format!("urdf:={urdf}")].iter().map(|s| s.to_string()).collect();
         let c = super::super::configure(&args).unwrap_or_else(|(m, _)| panic!("{m}"));
         let rules = Arc::new(Mailbox::new(setpoint_rules(&c.cfg)));
-        let lb = Arc::new(LiveBox::new(c.cfg.live()));
-        (ControllerLive::new(c.values, c.cfg, c.urdf, rules.clone(), lb.clone()), rules, lb)
+        let (w, r) = crate::handoff::channel(c.cfg.live());
+        (ControllerLive::new(c.values, c.cfg, c.urdf, rules.clone(), w), rules, r)
     }
 
     #[test]
     fn changes_reach_the_receiver_and_the_control_thread() {
-        let (live, rules, lb) = setup();
-        let mut seen = 0;
-        assert!(lb.newer(&mut seen).is_none());
+        let (live, rules, mut lb) = setup();
+        assert!(lb.newer().is_none());
         // the start values are accepted without hand-over (the store declares them)
         live.check("gains.k2", &Value::Double(30.0)).unwrap();
         live.apply("gains.k2", &Value::Double(30.0)).unwrap();
-        assert!(lb.newer(&mut seen).is_none());
+        assert!(lb.newer().is_none());
         assert_eq!(rules.get().0, 0);
         live.apply("gains.k2", &Value::Double(12.0)).unwrap();
-        let lc = lb.newer(&mut seen).expect("handed over");
+        let lc = lb.newer().expect("handed over");
         assert_eq!(lc.gains.k2, 12.0);
         assert_eq!(rules.get().0, 0, "gains do not touch the receiver's rules");
         live.apply("limits.force_rate_max", &Value::Double(50.0)).unwrap();
         assert_eq!(rules.get().1.lim.max_force_rate, 50.0);
-        assert_eq!(lb.newer(&mut seen).expect("rate limit for the control thread").sp_rate.max_force_rate, 50.0);
+        assert_eq!(lb.newer().expect("rate limit for the control thread").sp_rate.max_force_rate, 50.0);
         live.apply("setpoint.ramp_time", &Value::Double(0.5)).unwrap();
         assert_eq!(rules.get().1.default_ramp, 0.5);
-        assert!(lb.newer(&mut seen).is_none(), "the default ramp is the receiver's only");
+        assert!(lb.newer().is_none(), "the default ramp is the receiver's only");
         assert_eq!(live.current().params.k2, 12.0);
     }
 
     #[test]
     fn cross_parameter_rules_refuse_with_the_reason() {
-        let (live, _, lb) = setup();
+        let (live, _, mut lb) = setup();
         let e = live.check("limits.force_min", &Value::Double(70.0)).unwrap_err();
         assert!(e.contains("above limits.force_max 60"), "{e}");
         let e = live.check("limits.workspace", &Value::DoubleArray(vec![1.0, 0.0, -1.0, 1.0])).unwrap_err();
@@ -172,8 +143,7 @@ mod tests {
         let e = live.check("gains.wm", &Value::DoubleArray(vec![1.0])).unwrap_err();
         assert!(e.contains("gains.wm") && e.contains("3 (one per q1 joint)"), "{e}");
         assert!(live.apply("gains.alpha", &Value::DoubleArray(vec![0.5, 1.5, 1.5])).is_err());
-        let mut seen = 0;
-        assert!(lb.newer(&mut seen).is_none(), "nothing handed over after refusals");
+        assert!(lb.newer().is_none(), "nothing handed over after refusals");
         // each alone is fine against the current values, together they cross
         let both = [("limits.force_min", Value::Double(50.0)), ("limits.force_max", Value::Double(40.0))];
         for (n, v) in &both {

@@ -29,6 +29,7 @@ use control::RearmOutcome;
 use ros2_client::Publisher;
 
 use crate::dds::{self, Mailbox};
+use crate::handoff::{self, Reader};
 use crate::msgs::{self, ControllerState, DiagnosticArray, Float64MultiArrayOut};
 use crate::params;
 use crate::qos;
@@ -42,7 +43,7 @@ pub mod reporter;
 pub mod snapshot;
 pub mod tick;
 
-pub use configure::{configure, load_model, Configured};
+pub use configure::{configure, configure_args, load_model, ControllerArgs, Configured};
 pub(crate) use configure::fqn;
 pub use intake::{Intake, WrenchSample};
 pub use snapshot::{phase_of, rearm_response, SetpointRules, Snapshot, Stats};
@@ -52,10 +53,10 @@ pub use tick::{effective_rt_priority, ControlLoop};
 /// from it (bounded, preallocated: neither side allocates or blocks).
 pub const QUEUE: usize = 64;
 
-pub fn controller_main(args: Vec<String>) -> ExitCode {
+pub fn controller_main(args: ControllerArgs) -> ExitCode {
     rt::set_default_thread_stack();
     crate::init_logging();
-    let c = match configure(&args) {
+    let c = match configure_args(&args) {
         Ok(x) => x,
         Err((msg, code)) => {
             if code == 0 {
@@ -79,14 +80,12 @@ pub fn controller_main(args: Vec<String>) -> ExitCode {
 /// One `~/rearm` request (std_srvs/srv/Trigger, served by `crate::trigger_service` in
 /// both request layouts): raises the same flag as the `hybrid_smc/rearm` topic, then
 /// waits until the control thread has decided it and answers with the actual outcome.
-fn rearm_answer(flag: &AtomicBool, out: &Mailbox<RearmOutcome>, names: &[String], answer_within: Duration) -> (bool, String) {
-    let (s0, _) = out.get();
+fn rearm_answer(flag: &AtomicBool, out: &mut Reader<RearmOutcome>, names: &[String], answer_within: Duration) -> (bool, String) {
+    let _ = out.newer(); // an outcome of an earlier request (the topic's) is not this one's
     flag.store(true, Ordering::Relaxed);
-    let (s1, o) = out.wait_newer(s0, answer_within);
-    if s1 == s0 {
-        (false, format!("no answer from the control thread within {:.1} s", answer_within.as_secs_f64()))
-    } else {
-        rearm_response(&o, names)
+    match out.wait_newer(answer_within, Duration::from_millis(1)) {
+        None => (false, format!("no answer from the control thread within {:.1} s", answer_within.as_secs_f64())),
+        Some(o) => rearm_response(&o, names),
     }
 }
 
@@ -102,8 +101,8 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
     );
     let stats = Arc::new(Stats::default());
     let mut lp = ControlLoop::new(pipeline, stats.clone());
-    let rearm_box = Arc::new(Mailbox::new(RearmOutcome::default()));
-    lp.attach_rearm_outcome(rearm_box.clone());
+    let (rearm_w, mut rearm_r) = handoff::channel(RearmOutcome::default());
+    lp.attach_rearm_outcome(rearm_w);
     let (sp_tx, sp_rx) = std::sync::mpsc::sync_channel(QUEUE);
     lp.attach_setpoints(sp_rx);
     let (ev_tx, ev_rx) = std::sync::mpsc::sync_channel(QUEUE);
@@ -114,9 +113,9 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
     }
     let name = ra.node_name(NODE_NAME).to_string();
     let rules_box = Arc::new(Mailbox::new(live::setpoint_rules(&cfg)));
-    let live_box = Arc::new(live::LiveBox::new(cfg.live()));
-    lp.attach_live(live_box.clone());
-    let controller_live: Arc<dyn params::LiveParams> = Arc::new(live::ControllerLive::new(values.clone(), cfg.clone(), urdf.clone(), rules_box.clone(), live_box));
+    let (live_w, live_r) = handoff::channel(cfg.live());
+    lp.attach_live(live_r);
+    let controller_live: Arc<dyn params::LiveParams> = Arc::new(live::ControllerLive::new(values.clone(), cfg.clone(), urdf.clone(), rules_box.clone(), live_w));
     let rules = params::ParamRules::new(control::TABLE, &values, Some(controller_live));
     let (ctx, mut node) = dds::open_node(&ra, NODE_NAME, rules.node_options()).map_err(|e| (e, 1))?;
     let t = |n: &str| ra.resolve_topic(&name, n);
@@ -157,7 +156,8 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
     let param_thread = param_services.spawn(node.clone(), stop.clone()).map_err(e)?;
 
     let intake = Intake::new(js_sub, wr_sub, names.clone(), &p, stats.clone());
-    let snap_box = Arc::new(Mailbox::new(Snapshot::default()));
+    let (snap_rep_w, snap_rep_r) = handoff::channel(Snapshot::default());
+    let (snap_rx_w, snap_rx_r) = handoff::channel(Snapshot::default());
     let rearm_flag = Arc::new(AtomicBool::new(false));
     tracing::info!(
         node = %fqn(&ra, NODE_NAME), rate_hz = p.rate_hz, trigger = %p.trigger, domain = dds::domain_id().unwrap_or(0),
@@ -173,16 +173,16 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
         setpoints: sp_tx,
         rearm: rearm_flag.clone(),
         rules: rules_box,
-        snap: snap_box.clone(),
+        snap: snap_rx_r,
     };
     let rx = std::thread::Builder::new().name("ros-receive".into()).spawn(move || rx.run()).map_err(|x| e(x.to_string()))?;
     let srv = {
-        let (stop, rf, rb) = (stop.clone(), rearm_flag.clone(), rearm_box.clone());
+        let (stop, rf) = (stop.clone(), rearm_flag.clone());
         let names = names.clone();
-        rearm_server.spawn("ros-rearm", stop, move || rearm_answer(&rf, &rb, &names, Duration::from_secs(1))).map_err(e)?
+        rearm_server.spawn("ros-rearm", stop, move || rearm_answer(&rf, &mut rearm_r, &names, Duration::from_secs(1))).map_err(e)?
     };
     let rep = {
-        let (stop, stats, snap) = (stop.clone(), stats.clone(), snap_box.clone());
+        let (stop, stats, snap) = (stop.clone(), stats.clone(), snap_rep_r);
         let p = p.clone();
         let n1 = names.len() - 1;
         std::thread::Builder::new()
@@ -190,7 +190,7 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
             .spawn(move || reporter::reporter(state_pub, diag_pub, p, n1, stop, stats, snap, ev_rx))
             .map_err(|x| e(x.to_string()))?
     };
-    let ctl = tick::ControlThread { lp, p: p.clone(), cmd_pub, stop: stop.clone(), stats: stats.clone(), intake, snap_box, rearm: rearm_flag };
+    let ctl = tick::ControlThread { lp, p: p.clone(), cmd_pub, stop: stop.clone(), stats: stats.clone(), intake, snaps: (snap_rep_w, snap_rx_w), rearm: rearm_flag };
     let ctl_thread = std::thread::Builder::new().name("control".into()).spawn(move || ctl.run()).map_err(|x| e(x.to_string()))?;
     let ctl_result = ctl_thread.join().unwrap_or(Err("control thread panicked".into()));
     stop.store(true, Ordering::SeqCst);

@@ -13,6 +13,7 @@ use rustdds::mio1::{Events, Interest, Poll, Token};
 
 use super::snapshot::{SetpointRules, Snapshot, Stats};
 use crate::dds::Mailbox;
+use crate::handoff::Reader;
 use crate::msgs;
 use crate::rt;
 use crate::validate::{self, Counters, Reject};
@@ -35,11 +36,11 @@ pub struct Io {
 /// limited rate.
 #[allow(clippy::too_many_arguments)]
 pub fn admit(
-    rules: &SetpointRules, snap: &Mailbox<Snapshot>, force: Option<f64>, pos: Option<[f64; 2]>, ramp_time: f64, c: &Counters, sc: &safety::SharedCounters,
+    rules: &SetpointRules, snap: &mut Reader<Snapshot>, force: Option<f64>, pos: Option<[f64; 2]>, ramp_time: f64, c: &Counters, sc: &safety::SharedCounters,
     log: &mut safety::CounterLogLimiter, what: &str,
 ) -> Option<f64> {
-    let (seq, s) = snap.get();
-    let known = seq != 0 && s.started;
+    let s = snap.latest();
+    let known = s.safety.is_some() && s.started;
     let from_force = if known { s.diag.lambda_d } else { f64::NAN };
     let from_pos = if known { [s.tool[0], s.tool[1]] } else { [f64::NAN; 2] };
     // a position-only change: the force stays (no force rate to check)
@@ -93,7 +94,7 @@ pub struct Receiver {
     pub setpoints: SyncSender<SetpointRequest>,
     pub rearm: Arc<AtomicBool>,
     pub rules: Arc<Mailbox<SetpointRules>>,
-    pub snap: Arc<Mailbox<Snapshot>>,
+    pub snap: Reader<Snapshot>,
 }
 
 impl Receiver {
@@ -146,7 +147,7 @@ impl Receiver {
             let (_, r) = self.rules.get();
             if !m.data.is_finite() {
                 c.reject(Reject::SetpointNonFinite, &m.data);
-            } else if let Some(ramp) = admit(&r, &self.snap, Some(m.data), None, r.default_ramp, c, sc, log, "force setpoint") {
+            } else if let Some(ramp) = admit(&r, &mut self.snap, Some(m.data), None, r.default_ramp, c, sc, log, "force setpoint") {
                 tracing::info!(force = m.data, ramp_s = ramp, "force setpoint");
                 self.hand_over(SetpointRequest::Force { lambda_d: m.data, ramp_time: ramp }, "force setpoint");
             }
@@ -157,7 +158,7 @@ impl Receiver {
             let (_, r) = self.rules.get();
             if !(x.is_finite() && y.is_finite() && m.point.z.is_finite()) {
                 c.reject(Reject::SetpointNonFinite, &format!("{:?}", m.point));
-            } else if let Some(ramp) = admit(&r, &self.snap, None, Some([x, y]), r.default_ramp, c, sc, log, "position setpoint") {
+            } else if let Some(ramp) = admit(&r, &mut self.snap, None, Some([x, y]), r.default_ramp, c, sc, log, "position setpoint") {
                 tracing::info!(x, y, ramp_s = ramp, "position setpoint");
                 self.hand_over(SetpointRequest::Tool { x, y, ramp_time: ramp }, "position setpoint");
             }
@@ -184,7 +185,7 @@ impl Receiver {
             } else {
                 // ramp_time 0 = the default ramp; negative is refused (ramp-time range)
                 let ramp = if m.ramp_time == 0.0 { r.default_ramp } else { m.ramp_time };
-                if let Some(ramp) = admit(&r, &self.snap, Some(m.force), Some([x, y]), ramp, c, sc, log, "hybrid setpoint") {
+                if let Some(ramp) = admit(&r, &mut self.snap, Some(m.force), Some([x, y]), ramp, c, sc, log, "hybrid setpoint") {
                     tracing::info!(x, y, force = m.force, ramp_s = ramp, "hybrid setpoint");
                     self.hand_over(SetpointRequest::Hybrid { lambda_d: m.force, x, y, ramp_time: ramp }, "hybrid setpoint");
                 }

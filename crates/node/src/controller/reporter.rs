@@ -10,7 +10,7 @@ use control::{Event, NODE_NAME};
 use ros2_client::Publisher;
 
 use super::snapshot::{phase_of, Snapshot, Stats};
-use crate::dds::Mailbox;
+use crate::handoff::Reader;
 use crate::msgs::{self, ControllerState, DiagnosticArray, DiagnosticStatus, KeyValue, MAX_JOINTS};
 use crate::rt;
 use crate::validate::Reject;
@@ -62,21 +62,20 @@ impl EventLog {
 #[allow(clippy::too_many_arguments)]
 pub fn reporter(
     state_pub: Publisher<ControllerState>, diag_pub: Publisher<DiagnosticArray>, p: control::Params, n1: usize,
-    stop: Arc<AtomicBool>, stats: Arc<Stats>, snap: Arc<Mailbox<Snapshot>>, events: Receiver<Event>,
+    stop: Arc<AtomicBool>, stats: Arc<Stats>, mut snap: Reader<Snapshot>, events: Receiver<Event>,
 ) {
     let mut log = EventLog::new(&p);
     let state_period = if p.state_rate > 0.0 { Duration::from_secs_f64(1.0 / p.state_rate) } else { Duration::from_secs(3600) };
     let diag_period_ns = if p.diag_rate > 0.0 { (1e9 / p.diag_rate) as i64 } else { i64::MAX };
     let mut last_diag = rt::now_ns();
-    let mut seen = 0;
     let names: Vec<String> = (0..n1).map(|i| format!("s1[{i}]: eq. (4) WM condition")).collect();
     while !stop.load(Ordering::Relaxed) {
-        let (seq, s) = snap.wait_newer(seen, state_period.max(Duration::from_millis(10)));
+        // polled: the control thread hands snapshots over lock-free (crate::handoff)
+        let newer = snap.wait_newer(state_period.max(Duration::from_millis(10)), Duration::from_millis(2));
         while let Ok(e) = events.try_recv() {
             log.event(&e, &stats);
         }
-        if seq != seen && p.state_rate > 0.0 {
-            seen = seq;
+        if let Some(s) = newer.filter(|_| p.state_rate > 0.0) {
             let d = &s.diag;
             let n = d.n.max(s.n);
             let (phase_code, phase_name) = phase_of(&s);
@@ -138,7 +137,7 @@ pub fn reporter(
             for r in Reject::ALL {
                 values.push(kv(&format!("rejected.{}", r.name()), stats.counters.get(r).to_string()));
             }
-            let (_, s) = snap.get();
+            let s = snap.latest();
             let (level, message) = match s.safety.map(|x| x.state) {
                 None | Some(safety::State::Inactive) => (1u8, "waiting for joint_states and wrench".to_string()),
                 Some(safety::State::Running) => (0u8, "running".to_string()),

@@ -9,14 +9,13 @@ use std::sync::mpsc::{Receiver, SyncSender};
 use std::sync::Arc;
 use std::time::Duration;
 
-use control::{Event, Input, Output, Pipeline, RearmOutcome, SetpointRequest, Trigger, WrenchSample};
+use control::{Event, Input, LiveControl, Output, Pipeline, RearmOutcome, SetpointRequest, Trigger, WrenchSample};
 use ros2_client::Publisher;
 use rustdds::mio1::{Events, Poll};
 
 use super::intake::Intake;
-use super::live::LiveBox;
+use crate::handoff::{Reader as HandoffReader, Writer as HandoffWriter};
 use super::snapshot::{Snapshot, Stats};
-use crate::dds::Mailbox;
 use crate::msgs::Float64MultiArrayOut;
 use crate::rt::{self, Ticker};
 use crate::validate::{JointSample, Reject};
@@ -26,16 +25,15 @@ use crate::validate::{JointSample, Reject};
 pub struct ControlLoop {
     pub pipeline: Pipeline,
     setpoints: Option<Receiver<SetpointRequest>>,
-    live: Option<Arc<LiveBox>>,
-    live_seen: u64,
-    rearm_out: Option<Arc<Mailbox<RearmOutcome>>>,
+    live: Option<HandoffReader<LiveControl>>,
+    rearm_out: Option<HandoffWriter<RearmOutcome>>,
     events: Option<SyncSender<Event>>,
     stats: Arc<Stats>,
 }
 
 impl ControlLoop {
     pub fn new(pipeline: Pipeline, stats: Arc<Stats>) -> ControlLoop {
-        ControlLoop { pipeline, setpoints: None, live: None, live_seen: 0, rearm_out: None, events: None, stats }
+        ControlLoop { pipeline, setpoints: None, live: None, rearm_out: None, events: None, stats }
     }
     /// The statistics this loop counts into.
     pub fn stats(&self) -> &Stats {
@@ -46,12 +44,12 @@ impl ControlLoop {
         self.setpoints = Some(rx);
     }
     /// Run-time parameter changes (`ros2 param set`).
-    pub fn attach_live(&mut self, b: Arc<LiveBox>) {
-        self.live = Some(b);
+    pub fn attach_live(&mut self, r: HandoffReader<LiveControl>) {
+        self.live = Some(r);
     }
     /// Where each re-arm outcome goes (the `~/rearm` service waits for it).
-    pub fn attach_rearm_outcome(&mut self, m: Arc<Mailbox<RearmOutcome>>) {
-        self.rearm_out = Some(m);
+    pub fn attach_rearm_outcome(&mut self, w: HandoffWriter<RearmOutcome>) {
+        self.rearm_out = Some(w);
     }
     /// Where the pipeline's events go (the reporter thread logs them).
     pub fn attach_events(&mut self, tx: SyncSender<Event>) {
@@ -66,17 +64,17 @@ impl ControlLoop {
                 self.pipeline.submit(r);
             }
         }
-        let live = self.live.as_ref().and_then(|b| b.newer(&mut self.live_seen));
+        let live = self.live.as_mut().and_then(|r| r.newer());
         let out = self.pipeline.update(&Input { now_ns: now, joint_seq: seq, joints: js, wrench: w, rearm, live });
         if !matches!(out.decision.state, safety::State::Running | safety::State::Inactive) {
             self.stats.counters.count(Reject::Stale);
         }
-        let (stats, rearm_out, events) = (&self.stats, &self.rearm_out, &self.events);
+        let (stats, rearm_out, events) = (&self.stats, &mut self.rearm_out, &self.events);
         self.pipeline.events().drain(|e| {
             match e {
                 Event::Rearm(o) => {
-                    if let Some(m) = rearm_out {
-                        m.put(o);
+                    if let Some(w) = rearm_out.as_mut() {
+                        w.write(o);
                     }
                 }
                 Event::LawRefused(_) => stats.counters.count(Reject::StepError),
@@ -180,14 +178,15 @@ pub struct ControlThread {
     pub stop: Arc<AtomicBool>,
     pub stats: Arc<Stats>,
     pub intake: Intake,
-    pub snap_box: Arc<Mailbox<Snapshot>>,
+    /// The snapshot for the reporter and for the setpoint receiver.
+    pub snaps: (HandoffWriter<Snapshot>, HandoffWriter<Snapshot>),
     pub rearm: Arc<AtomicBool>,
 }
 
 impl ControlThread {
     /// Runs until `stop`, then sends the shutdown command.
     pub fn run(self) -> Result<(), String> {
-        let ControlThread { mut lp, p, cmd_pub, stop, stats, mut intake, snap_box, rearm } = self;
+        let ControlThread { mut lp, p, cmd_pub, stop, stats, mut intake, mut snaps, rearm } = self;
         let _ = stats.scheduling.set(apply_rt(&p)?);
         let n = lp.pipeline.model().n;
         let period_ns = (1e9 / p.rate_hz).round() as i64;
@@ -262,7 +261,8 @@ impl ControlThread {
                 snap.lateness_ns = late_ns;
                 snap.compute_ns = compute;
                 snap.age_ns = if seq != 0 { done - js.arrival_ns } else { 0 };
-                snap_box.put(snap);
+                snaps.0.write(snap);
+                snaps.1.write(snap);
             }
         }
         // SIGINT/SIGTERM: the supervisor's final command, then a clean exit
@@ -275,7 +275,8 @@ impl ControlThread {
             std::thread::sleep(Duration::from_millis(100));
         }
         snap.safety = Some(lp.pipeline.supervisor().status());
-        snap_box.put(snap);
+        snaps.0.write(snap);
+        snaps.1.write(snap);
         Ok(())
     }
 }
