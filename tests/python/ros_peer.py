@@ -40,7 +40,8 @@ def main():
     ap.add_argument("--x", type=float, default=0.55)
     ap.add_argument("--y", type=float, default=-0.02)
     ap.add_argument("--settle", type=float, default=4.0, help="seconds of sim time allowed to converge")
-    ap.add_argument("--force-tol", type=float, default=1.0)
+    ap.add_argument("--force-tol", type=float, default=None,
+                    help="N; default the README's band max(5 %% λd, 0.5 N) (crates/control/src/convergence.rs)")
     ap.add_argument("--pos-tol", type=float, default=0.005)
     ap.add_argument("--hostile", action="store_true")
     ap.add_argument("--timeout", type=float, default=60.0)
@@ -109,6 +110,8 @@ def main():
     t_sp = last["st"].header.stamp.sec + last["st"].header.stamp.nanosec * 1e-9
     print(f"peer: setpoints force {a.force} N, position ({a.x}, {a.y}) at sim t = {t_sp:.3f}", flush=True)
     wall_sp = time.time()
+    if a.force_tol is None:
+        a.force_tol = max(0.05 * abs(a.force), 0.5)
     ok_since = None
     while True:
         if time.time() > t_end:
