@@ -17,9 +17,9 @@ the plant state that old) — starts a fresh simulator + controller, and measure
 - controller counters: stale_measurement, overruns.
 
 Prints a markdown table; exit 1 if any torque was unsafe, a node died, the nominal
-condition did not settle into the band, or any condition diverged (never settled, and
-the rms force error over the measuring window above 4 bands); --require-settle: every
-condition must settle.
+condition did not settle into the band, or any condition diverged (the supervisor running
+— the law in control — for most of the measuring window, never settled, and the rms force
+error above 4 bands); --require-settle: every condition must settle.
 """
 import argparse
 import json
@@ -194,8 +194,11 @@ def main():
     failed = [r["condition"] for r in rows if r["unsafe_torques"] or not r["alive"] or r["torques"] == 0]
     if a.require_joint_limits:
         failed += [r["condition"] for r in rows if r.get("joint_speed_violations")]
-    # divergence: never in the band and the force error large over the whole window
-    failed += [r["condition"] for r in rows if r.get("settle_s") is None and not (r.get("force_rms_n", float("inf")) <= 4 * r.get("band_n", 0.5))]
+    # divergence: the law in control (supervisor running) most of the window, never in the
+    # band, and the force error large (a condition the supervisor stopped — stale data, a
+    # limit — holds the arm: its documented reaction, reported, not a divergence)
+    failed += [r["condition"] for r in rows if r.get("settle_s") is None and r.get("running_frac", 0.0) > 0.5
+               and not (r.get("force_rms_n", float("inf")) <= 4 * r.get("band_n", 0.5))]
     failed += [r["condition"] for r in rows if r["condition"] == "nominal" and r.get("settle_s") is None]
     if a.require_settle:
         failed += [r["condition"] for r in rows if r.get("settle_s") is None]

@@ -103,7 +103,7 @@ def run(rig):
     # ---- refusals with reasons; values stay
     for sets, want in ((["gains.k2:=-1.0"], "outside the allowed range"),
                        (["limits.force_min:=50.0"], "above limits.force_max"),
-                       (["gains.beta:=[0.5, 0.5, 1.0]"], "beta[2]"),
+                       (["gains.beta:=[0.5, 0.5, 1.0]"], "element 2 = 1 is outside the allowed range [0.5, 1)"),
                        (["rate_hz:=500.0"], "applied at start only"),
                        (["limits.tau_max:=[1.0, 1.0, 1.0, 1.0]"], "applied at start only")):
         rc, out, txt = param(rig, "set", *sets)

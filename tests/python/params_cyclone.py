@@ -134,8 +134,10 @@ def run_controller(s, events):
     fm_range = (fm.floating_point_range[0].from_value, fm.floating_point_range[0].to_value) if fm and fm.floating_point_range else None
     c(fm is not None and fm.type == DOUBLE and not fm.read_only and fm_range == (0.0, 10000.0),
       f"describe limits.force_max: floating_point_range [0, 10000] ({fm_range})")
-    c(gc is not None and gc.type == DOUBLE_ARRAY and gc.floating_point_range and "each element" in gc.additional_constraints,
-      f"describe gains.c: double[] with its element range ({gc})")
+    # (0, 1e4] is open at 0: no ROS floating_point_range (closed only), the rule as text
+    c(gc is not None and gc.type == DOUBLE_ARRAY and not gc.floating_point_range and "each element (0, 10000]" in gc.additional_constraints
+      and "one per q1 joint" in gc.additional_constraints,
+      f"describe gains.c: double[], its open element range and length as text ({gc})")
     c(rate is not None and rate.read_only and "start only" in rate.additional_constraints,
       f"describe rate_hz: read-only, applied at start only ({rate})")
     c(len(d) == 5 and d["no.such.parameter"].type == NOT_SET, "describe of an unknown name: NOT_SET")
