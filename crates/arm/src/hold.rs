@@ -75,6 +75,7 @@ impl HoldGains {
 /// τ = g(q_hold) + Kp (q_hold − q) − Kd q' into `out` (n entries), with g of `model` at
 /// `q_hold`; only g(q_hold) when `feedback` is false (no fresh joint data). Overwrites
 /// the body poses in `data`. Allocation-free; slices shorter than n give NaN-free zeros.
+#[allow(clippy::too_many_arguments)]
 pub fn hold_torque(model: &Model, data: &mut Data, gains: &HoldGains, q_hold: &[f64], q: &[f64], v: &[f64], feedback: bool, out: &mut [f64]) {
     let n = gains.n.min(out.len()).min(q_hold.len());
     if q_hold.len() != model.nv() {

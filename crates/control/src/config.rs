@@ -41,7 +41,7 @@ impl Config {
     /// builds the configuration.
     pub fn from_values(values: &Values, model: &arm::Model) -> Result<Config, ParamError> {
         let n = model.nv();
-        if n > arm::MAX_DOF || n < 2 {
+        if !(2..=arm::MAX_DOF).contains(&n) {
             return Err(err("urdf", format!("{n} actuated joints; 2..={} supported", arm::MAX_DOF)));
         }
         values.check_lengths(n)?;

@@ -32,7 +32,8 @@ pub fn settle_index<T>(samples: &[T], bad: impl Fn(&T) -> bool) -> Option<usize>
 
 /// Settle time of `(t, error)` samples inside `tol` (|error| ≤ tol; NaN is outside).
 pub fn settle_time(samples: &[(f64, f64)], tol: f64) -> Option<f64> {
-    settle_index(samples, |(_, e)| !(e.abs() <= tol)).map(|i| samples[i].0)
+    // NaN is outside the band
+    settle_index(samples, |(_, e)| !matches!(e.abs().partial_cmp(&tol), Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal))).map(|i| samples[i].0)
 }
 
 /// Converged: settled from `t_settled` with at least the hold window left before `t_end`.

@@ -45,8 +45,10 @@ pub struct WrenchSample {
 
 /// A change of the reference, merged by the tick into its current setpoint (so a
 /// force-only change keeps the position target, and the other way round). The only
-/// writer of the tick's setpoint is the tick itself.
+/// writer of the tick's setpoint is the tick itself. `Copy` and fixed size (it crosses a
+/// bounded queue without allocating), hence the large `Full` variant.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 pub enum SetpointRequest {
     /// λd (N) over `ramp_time` (s); the target stays.
     Force { lambda_d: f64, ramp_time: f64 },
