@@ -34,10 +34,24 @@ pub mod partition;
 pub mod reduced;
 pub mod surface;
 mod linalg;
+pub mod hold;
+pub mod ik;
+pub use hold::{hold_torque, HoldGains};
 pub use constraint::{Constraint, ConstraintError, ConstraintTerms, Plane, PlaneTerms, MAX_CONSTRAINTS};
 pub use partition::{Partition, PartitionChoice};
 pub use reduced::{compute_c_lambda, compute_c_lambda_terms, compute_reduced, compute_reduced_terms, Reduced};
 pub use surface::{Cylinder, GaussianBump, Height, HeightField, Quadric, Side, SineWave, SmoothSurface, Sphere, Surface, SurfacePoint};
+
+/// Largest number of actuated joints of the fixed-capacity, allocation-free hot paths
+/// (controller step, supervisor, messages): the one joint-count limit of the project.
+pub const MAX_DOF: usize = 8;
+
+/// URDF roll-pitch-yaw (rad) as a rotation matrix: `R = Rz(yaw) · Ry(pitch) · Rx(roll)`
+/// (fixed-axis roll, then pitch, then yaw), the convention of URDF `<origin rpy>` and of
+/// the F/T sensor mounting `tool_R_sensor`.
+pub fn rpy_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
+    *nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).matrix()
+}
 
 /// Errors while building a [`Model`] from URDF.
 #[derive(Debug, thiserror::Error)]
