@@ -46,6 +46,7 @@ hybrid_smc_controller:
       max_age: 0.05                 # s: older joint states / wrench → fault (safe reaction)
       reaction: hold                # hold | freeze_last_torque | zero_torque
       check_wrench: true
+      publish_fail_time: 0.05       # s: every torque publish failing this long → fault command_publish_failed (hold)
     safety:
       auto_arm: true                # start controlling on the first fresh data (else hold until re-arm)
       shutdown: gravity             # SIGINT/SIGTERM final command: gravity | zero | freeze_last_torque

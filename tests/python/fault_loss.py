@@ -14,7 +14,7 @@ the plant state that old) — starts a fresh simulator + controller, and measure
 - force error over the following `--measure` seconds: mean(λ−λd), rms, max |λ−λd|;
 - rms of s1 (position-loop sliding variable, rad/s);
 - torque safety: every /effort_controller/commands sample finite and |τ| ≤ τ_max;
-- controller counters: stale_measurement, overruns.
+- controller counters: safety.stale_periods (periods with stale data), overruns.
 
 Prints a markdown table; exit 1 if any torque was unsafe, a node died, the nominal
 condition did not settle into the band, or any condition diverged (the supervisor running
@@ -130,7 +130,7 @@ def run_condition(a, peer, tm, dm, js, name, loss, delay):
         res["max_cmd_gap_ms"] = tm.max_gap * 1e3
         res["max_joint_speed_ratio"] = js.max_ratio
         res["joint_speed_violations"] = js.violations
-        res["stale_count"] = dm.counter("rejected.stale_measurement")
+        res["stale_count"] = dm.counter("safety.stale_periods")
         res["overruns"] = dm.counter("overruns")
         res["alive"] = sim.poll() is None and ctl.poll() is None
     finally:

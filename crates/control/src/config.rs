@@ -155,7 +155,7 @@ fn safety_config(p: &Params, law: &ControllerConfig) -> SafetyConfig {
     SafetyConfig {
         period_s: 1.0 / p.rate_hz,
         auto_arm: p.auto_arm,
-        watchdog: WatchdogConfig { max_age_periods: (p.max_age * p.rate_hz).max(1.0), check_wrench: p.check_wrench, reaction: p.reaction },
+        watchdog: WatchdogConfig { max_age_periods: (p.max_age * p.rate_hz).max(1.0), check_wrench: p.check_wrench, reaction: p.reaction, publish_fail_time_s: p.publish_fail_time },
         hold: HoldConfig { kp: p.hold_kp.clone(), kd: p.hold_kd.clone(), bandwidth_rad_s: p.hold_bw },
         limits: LimitsConfig {
             tau_max: law.tau_max.clone(),

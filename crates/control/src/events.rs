@@ -23,6 +23,9 @@ pub enum Event {
     RampStretched { requested_s: f64, stretched_s: f64 },
     /// The first start kept this tool pitch for position setpoints (rad).
     StartPitch(f64),
+    /// The write stage could not send this period's torque (counted by the supervisor,
+    /// `command_publish_failures`; a long run latches `command_publish_failed`).
+    PublishFailed,
 }
 
 /// Capacity of one tick's events (more are counted as dropped).

@@ -22,7 +22,9 @@
 //!    backstop: `limits.force_rate_max`, `limits.speed_max`);
 //! 6. the law steps once per new joint sample (a timer faster than the sensor publishes
 //!    nothing new: the drive's zero-order hold keeps the last command);
-//! 7. the supervisor's `finish` limits the torque (or substitutes its reaction).
+//! 7. the supervisor's `finish` limits the torque (or substitutes its reaction);
+//! 8. after the write stage, [`Pipeline::published`] says whether the torque went out
+//!    (a run of failures latches `command_publish_failed`).
 //!
 //! Allocation-free, panic-free on any input, no logging, no formatting: what happened
 //! is in the returned [`Output`] and the [`EventLog`].
@@ -253,6 +255,18 @@ impl Pipeline {
         let command = *self.sup.finish(&self.model.arm, &mut self.data, law);
         self.note_state();
         Output { publish: command.publish, stepped, decision: d, command }
+    }
+
+    /// The write stage's result for the command of this period: `ok` = the writer took
+    /// it. A failure is an [`Event::PublishFailed`] and counted; failures in every period
+    /// for `watchdog.publish_fail_time` (at least two) latch the fault
+    /// `command_publish_failed` (the supervisor holds from the next period on).
+    pub fn published(&mut self, ok: bool, now_ns: i64) {
+        if !ok {
+            self.events.push(Event::PublishFailed);
+        }
+        self.sup.publish_result(ok, now_ns);
+        self.note_state();
     }
 
     /// The final command for SIGINT/SIGTERM (`safety.shutdown`); the supervisor is

@@ -21,13 +21,18 @@ pub enum Reject {
     SetpointNonFinite,
     SetpointOutOfLimits,
     SetpointLength,
-    Stale,
     StepError,
     SetpointRate,
+    JointUndecodable,
+    JointEncoding,
+    WrenchUndecodable,
+    WrenchEncoding,
+    SetpointUndecodable,
+    SetpointEncoding,
 }
 
 impl Reject {
-    pub const COUNT: usize = 15;
+    pub const COUNT: usize = 20;
     pub const ALL: [Reject; Reject::COUNT] = [
         Reject::JointNonFinite,
         Reject::JointLength,
@@ -41,9 +46,14 @@ impl Reject {
         Reject::SetpointNonFinite,
         Reject::SetpointOutOfLimits,
         Reject::SetpointLength,
-        Reject::Stale,
         Reject::StepError,
         Reject::SetpointRate,
+        Reject::JointUndecodable,
+        Reject::JointEncoding,
+        Reject::WrenchUndecodable,
+        Reject::WrenchEncoding,
+        Reject::SetpointUndecodable,
+        Reject::SetpointEncoding,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -59,9 +69,14 @@ impl Reject {
             Reject::SetpointNonFinite => "setpoint_non_finite",
             Reject::SetpointOutOfLimits => "setpoint_out_of_limits",
             Reject::SetpointLength => "setpoint_bad_length",
-            Reject::Stale => "stale_measurement",
             Reject::StepError => "controller_step_refused",
             Reject::SetpointRate => "setpoint_too_fast",
+            Reject::JointUndecodable => "joint_states_undecodable",
+            Reject::JointEncoding => "joint_states_unsupported_encoding",
+            Reject::WrenchUndecodable => "wrench_undecodable",
+            Reject::WrenchEncoding => "wrench_unsupported_encoding",
+            Reject::SetpointUndecodable => "setpoint_undecodable",
+            Reject::SetpointEncoding => "setpoint_unsupported_encoding",
         }
     }
 }
@@ -99,6 +114,31 @@ impl Counters {
 }
 
 pub use control::JointSample;
+
+/// Which input a sample the reader could not decode came in on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stream {
+    Joint,
+    Wrench,
+    /// Any setpoint topic and `hybrid_smc/rearm`.
+    Setpoint,
+}
+
+/// The reason for a sample the reader took but could not hand out: an encapsulation
+/// this node does not decode (RustDDS decodes CDR and PL_CDR, little- and big-endian;
+/// XCDR2 `CDR2_*` / `D_CDR2_*` is refused with "Unknown representation id"), or bytes
+/// that do not decode as the message type.
+pub fn read_error(s: Stream, e: &ros2_client::error::ReadError) -> Reject {
+    let encoding = matches!(e, ros2_client::error::ReadError::Deserialization { reason } if reason.contains("Unknown representation id"));
+    match (s, encoding) {
+        (Stream::Joint, true) => Reject::JointEncoding,
+        (Stream::Joint, false) => Reject::JointUndecodable,
+        (Stream::Wrench, true) => Reject::WrenchEncoding,
+        (Stream::Wrench, false) => Reject::WrenchUndecodable,
+        (Stream::Setpoint, true) => Reject::SetpointEncoding,
+        (Stream::Setpoint, false) => Reject::SetpointUndecodable,
+    }
+}
 
 /// Maps a `JointState` onto the model joint order **by name**.
 ///

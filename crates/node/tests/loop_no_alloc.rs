@@ -160,12 +160,15 @@ fn control_period_allocates_nothing_on_any_path() {
     assert!(r.rearm_out.newer().is_none(), "exactly one outcome per re-arm request");
     assert!(!o.accepted && o.refusal == Some(safety::RearmRefusal::JointStatesStale), "{o:?}");
     assert!(!controller::rearm_response(&o, &[]).0);
-    // fresh data alone: no silent resume
+    // fresh data alone: no silent resume; valid input is not counted as rejected
+    // while latched (issue 11: `rejected.*` counts refused input only)
+    let rejected = r.lp_stats().counters.total();
     for _ in 0..10 {
         let (n, st, _) = r.period(true, false);
         total += n;
         assert!(matches!(st, safety::State::Faulted(_)));
     }
+    assert_eq!(r.lp_stats().counters.total(), rejected, "valid samples counted as rejected while faulted");
     // re-arm with fresh data → running, law restarted
     let (n, st, _) = r.period(true, true);
     total += n;
@@ -204,6 +207,22 @@ fn control_period_allocates_nothing_on_any_path() {
         let (n, _, _) = r.period(true, false);
         total += n;
     }
+    // the write stage's failures (issue 11): counted, then command_publish_failed (hold)
+    let (n, st, _) = r.period(true, true);
+    total += n;
+    assert_eq!(st, safety::State::Running);
+    let mut st = st;
+    for _ in 0..60 {
+        let (n, s, _) = r.period(true, false);
+        st = s;
+        total += n;
+        let now = r.now;
+        let (n, _) = allocations(|| r.lp.published(false, now));
+        total += n;
+    }
+    assert_eq!(st, safety::State::Faulted(safety::Fault::CommandPublishFailed), "{st:?}");
+    assert_eq!(r.lp_stats().publish_failures.load(std::sync::atomic::Ordering::Relaxed), 60);
+    assert_eq!(r.lp.pipeline.supervisor().counters().get(safety::Counter::PublishFailures), 60);
     let (n, _) = allocations(|| r.lp.pipeline.shutdown());
     total += n;
     assert_eq!(total, 0, "the control period allocated {total} times");

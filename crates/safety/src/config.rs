@@ -76,6 +76,9 @@ pub struct WatchdogConfig {
     pub check_wrench: bool,
     /// Reaction while the stale-data fault is latched.
     pub reaction: Reaction,
+    /// Every publish of the torque failing for this long (s; and in at least two
+    /// periods) latches [`crate::Fault::CommandPublishFailed`] (reaction: hold).
+    pub publish_fail_time_s: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -194,6 +197,7 @@ impl SafetyConfig {
     pub fn validate(&self, n_joints: usize) -> Result<(), ConfigError> {
         finite("period_s", self.period_s, true)?;
         finite("watchdog.max_age_periods", self.watchdog.max_age_periods, true)?;
+        finite("watchdog.publish_fail_time_s", self.watchdog.publish_fail_time_s, false)?;
         per_joint("hold.kp", &self.hold.kp, n_joints, false)?;
         per_joint("hold.kd", &self.hold.kd, n_joints, false)?;
         finite("hold.bandwidth_rad_s", self.hold.bandwidth_rad_s, true)?;

@@ -79,6 +79,10 @@ counters! {
     StampResync = "stamp_resync",
     /// Final safe commands computed on shutdown.
     Shutdown = "shutdown",
+    /// Torque commands the writer did not accept (refused, or blocked past its time).
+    PublishFailures = "command_publish_failures",
+    /// Transitions into the command_publish_failed fault.
+    WatchdogPublish = "watchdog_command_publish_failed",
 }
 
 /// Plain counters, owned by one thread (the supervisor's, `Copy` for snapshots).

@@ -36,6 +36,7 @@ pub struct StateMachine {
     regain_ns: i64,
     resume: ContactResume,
     law_failures_to_fault: u32,
+    publish_fail_ns: i64,
 
     pub(crate) state: State,
     pub(crate) counters: Counters,
@@ -56,6 +57,9 @@ pub struct StateMachine {
     decision: Decision,
     capture: Option<Capture>,
     faulted_now: bool,
+    /// First failed publish of the current run of failures (NONE: the last one went out).
+    publish_fail_since: i64,
+    publish_fail_run: u32,
 }
 
 impl StateMachine {
@@ -77,6 +81,7 @@ impl StateMachine {
             regain_ns: (cfg.contact.regain_time_s * 1e9) as i64,
             resume: cfg.contact.resume,
             law_failures_to_fault: cfg.limits.law_failures_to_fault.max(1),
+            publish_fail_ns: (cfg.watchdog.publish_fail_time_s * 1e9).round() as i64,
             state: State::Inactive,
             counters: Counters::default(),
             q: [0.0; MAX_DOF],
@@ -96,6 +101,8 @@ impl StateMachine {
             decision: Decision { run_law: false, restart_law: false, state: State::Inactive },
             capture: None,
             faulted_now: false,
+            publish_fail_since: NONE,
+            publish_fail_run: 0,
         };
         let m = cfg.limits.position_margin;
         for (i, l) in model.joint_limits().iter().enumerate().take(n) {
@@ -190,6 +197,7 @@ impl StateMachine {
             Fault::PositionLimit { .. } => Counter::PositionLimit,
             Fault::VelocityLimit { .. } => Counter::VelocityLimit,
             Fault::LawFailure => Counter::LawFault,
+            Fault::CommandPublishFailed => Counter::WatchdogPublish,
         });
         let keep = matches!(self.state, State::ContactLost | State::Armed);
         self.capture = match f {
@@ -270,7 +278,7 @@ impl StateMachine {
         self.wrench_age = Self::age(now, self.wrench_arrival);
         let j_fresh = self.have_q && self.fresh(self.joint_age);
         let w_fresh = !self.check_wrench || self.fresh(self.wrench_age);
-        if !(j_fresh && w_fresh) && !matches!(self.state, State::Inactive | State::Stopped) {
+        if (!j_fresh || !w_fresh) && !matches!(self.state, State::Inactive | State::Stopped) {
             self.counters.bump(Counter::StalePeriods);
         }
 
@@ -356,6 +364,31 @@ impl StateMachine {
         self.law_failures = self.law_failures.saturating_add(1);
         if self.law_failures >= self.law_failures_to_fault {
             self.fault(Fault::LawFailure);
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Whether the command of this period went out (`ok`) at `now_ns`. A failure is
+    /// counted (`command_publish_failures`); failures in every period for
+    /// `publish_fail_time` and in at least two periods latch
+    /// [`Fault::CommandPublishFailed`]. One that went out ends the run. Returns whether
+    /// it faulted now.
+    pub fn publish_result(&mut self, ok: bool, now_ns: i64) -> bool {
+        if ok {
+            self.publish_fail_since = NONE;
+            self.publish_fail_run = 0;
+            return false;
+        }
+        self.counters.bump(Counter::PublishFailures);
+        if self.publish_fail_since == NONE {
+            self.publish_fail_since = now_ns;
+        }
+        self.publish_fail_run = self.publish_fail_run.saturating_add(1);
+        let long = now_ns.saturating_sub(self.publish_fail_since) >= self.publish_fail_ns;
+        if long && self.publish_fail_run >= 2 && matches!(self.state, State::Running | State::ContactLost | State::Armed) {
+            self.fault(Fault::CommandPublishFailed);
             true
         } else {
             false

@@ -222,6 +222,17 @@ impl Supervisor {
         }
     }
 
+    /// Tells the supervisor whether the command it returned this period went out
+    /// (`ok`; the writer refused it or blocked past its time otherwise), at `now_ns`.
+    /// See [`StateMachine::publish_result`]: a long enough run of failures latches
+    /// [`Fault::CommandPublishFailed`] (reaction: hold, from the next period).
+    /// Returns whether it faulted now.
+    pub fn publish_result(&mut self, ok: bool, now_ns: i64) -> bool {
+        let f = self.sm.publish_result(ok, now_ns);
+        self.apply_transition();
+        f
+    }
+
     /// The final safe command for SIGINT/SIGTERM (`shutdown` in the config): computed
     /// once, clamped to the torque limits (not rate-limited: it is the last command
     /// and stays applied), then the supervisor is `Stopped`. `publish` is false when

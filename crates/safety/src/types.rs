@@ -16,6 +16,10 @@ pub enum Fault {
     VelocityLimit { joint: u8 },
     /// `law_failures_to_fault` consecutive periods without a usable law torque.
     LawFailure,
+    /// The torque command could not be sent (the writer refused or timed out) in every
+    /// period for `watchdog.publish_fail_time` (at least two periods): the drive is not
+    /// getting what the controller computes.
+    CommandPublishFailed,
 }
 
 impl Fault {
@@ -26,6 +30,7 @@ impl Fault {
             Fault::PositionLimit { .. } => "joint_position_limit",
             Fault::VelocityLimit { .. } => "joint_velocity_limit",
             Fault::LawFailure => "law_failure",
+            Fault::CommandPublishFailed => "command_publish_failed",
         }
     }
 }

@@ -434,3 +434,61 @@ fn state_codes_and_names_are_distinct() {
     names.dedup();
     assert_eq!(names.len(), 6);
 }
+
+/// Issue 11: a torque the writer does not take is counted; a run of failures for
+/// `watchdog.publish_fail_time` (default 0.05 s, ≥ 2 periods) latches
+/// command_publish_failed (hold), which only a re-arm ends; one success ends a run.
+#[test]
+fn publish_failures_latch_command_publish_failed_after_the_configured_time() {
+    let c = cfg();
+    assert_eq!(c.watchdog.publish_fail_time_s, 0.05, "the table's default");
+    let mut r = Rig::new(&c);
+    let g = gravity(&Q0);
+    let gl = Some([g[0], g[1], g[2], g[3]]);
+    r.run(10, gl);
+    // failures for 40 ms, then one success: no fault, every failure counted
+    for _ in 0..40 {
+        r.step(gl);
+        assert!(!r.sup.publish_result(false, r.now));
+    }
+    r.step(gl);
+    r.sup.publish_result(true, r.now);
+    assert_eq!(r.sup.state(), State::Running);
+    assert_eq!(r.sup.counters().get(Counter::PublishFailures), 40);
+    // a new run: faults once 50 ms of failures have passed (51st failed period)
+    let mut faulted_at = None;
+    for k in 0..60 {
+        let (d, _) = r.step(gl);
+        if d.state != State::Running {
+            faulted_at.get_or_insert(k);
+            continue;
+        }
+        if r.sup.publish_result(false, r.now) {
+            faulted_at = Some(k);
+        }
+    }
+    assert_eq!(faulted_at, Some(50));
+    assert_eq!(r.sup.state(), State::Faulted(Fault::CommandPublishFailed));
+    assert_eq!(Fault::CommandPublishFailed.name(), "command_publish_failed");
+    assert_eq!(r.sup.counters().get(Counter::WatchdogPublish), 1);
+    // the reaction is the hold, from the next period on
+    let (_, cmd) = r.step(gl);
+    assert_eq!(cmd.source, Source::Hold);
+    // publishing works again: still latched, a re-arm with fresh data resumes
+    r.sup.publish_result(true, r.now);
+    let (d, _) = r.run(5, gl);
+    assert_eq!(d.state, State::Faulted(Fault::CommandPublishFailed));
+    r.sup.request_rearm();
+    let (d, _) = r.step(gl);
+    assert_eq!(d.state, State::Running);
+
+    // a single failed period never faults, even with publish_fail_time 0
+    let mut c0 = cfg();
+    c0.watchdog.publish_fail_time_s = 0.0;
+    let mut r0 = Rig::new(&c0);
+    r0.run(10, gl);
+    r0.step(gl);
+    assert!(!r0.sup.publish_result(false, r0.now));
+    r0.step(gl);
+    assert!(r0.sup.publish_result(false, r0.now), "the second failed period in a row");
+}

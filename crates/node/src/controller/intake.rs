@@ -88,8 +88,9 @@ impl Intake {
     }
 
     /// Takes every sample waiting in both readers (non-blocking). Returns whether a new
-    /// joint sample was accepted. A sample that fails to deserialise is skipped (RustDDS
-    /// advances past it); at most 64 per reader per call.
+    /// joint sample was accepted. A sample that fails to deserialise is counted by
+    /// reason (`joint_states_undecodable`, `..._unsupported_encoding`, …), logged at a
+    /// limited rate and skipped (RustDDS advances past it); at most 64 per reader per call.
     pub fn drain(&mut self) -> bool {
         let mut new_js = false;
         let c = &self.stats.counters;
@@ -98,7 +99,10 @@ impl Intake {
             let (m, info) = match self.js.take() {
                 Ok(Some(x)) => x,
                 Ok(None) => break,
-                Err(_) => continue,
+                Err(e) => {
+                    c.reject(validate::read_error(validate::Stream::Joint, &e), &e);
+                    continue;
+                }
             };
             let arrival = Self::arrival(&info);
             self.record_hops(&info);
@@ -125,7 +129,10 @@ impl Intake {
             let (m, info) = match self.wr.take() {
                 Ok(Some(x)) => x,
                 Ok(None) => break,
-                Err(_) => continue,
+                Err(e) => {
+                    c.reject(validate::read_error(validate::Stream::Wrench, &e), &e);
+                    continue;
+                }
             };
             let arrival = Self::arrival(&info);
             let WrenchSample { stamp: t, force: f, .. } = wrench_sample(&m, arrival);

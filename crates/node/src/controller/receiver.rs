@@ -97,6 +97,27 @@ pub struct Receiver {
     pub snap: Reader<Snapshot>,
 }
 
+/// The next sample of `sub` (`any` set when something was taken). One the reader
+/// cannot decode is counted by reason (`setpoint_undecodable`,
+/// `setpoint_unsupported_encoding`), logged at a limited rate and skipped, and the
+/// samples behind it are still served.
+fn next<M: 'static + serde::de::DeserializeOwned>(sub: &Subscription<M>, c: &Counters, any: &mut bool) -> Option<M> {
+    // bounded: an error that does not advance the reader (poisoned) cannot spin here
+    for _ in 0..64 {
+        match sub.take() {
+            Ok(Some((m, _))) => {
+                *any = true;
+                return Some(m);
+            }
+            Ok(None) => return None,
+            Err(e) => {
+                c.reject(validate::read_error(validate::Stream::Setpoint, &e), &e);
+            }
+        }
+    }
+    None
+}
+
 impl Receiver {
     fn hand_over(&self, r: SetpointRequest, what: &str) {
         if self.setpoints.try_send(r).is_err() {
@@ -142,8 +163,7 @@ impl Receiver {
         let mut any = false;
         let c = &self.stats.counters;
         let sc = &self.stats.stamps;
-        while let Ok(Some((m, _))) = self.io.sp_force.take() {
-            any = true;
+        while let Some(m) = next(&self.io.sp_force, c, &mut any) {
             let (_, r) = self.rules.get();
             if !m.data.is_finite() {
                 c.reject(Reject::SetpointNonFinite, &m.data);
@@ -152,8 +172,7 @@ impl Receiver {
                 self.hand_over(SetpointRequest::Force { lambda_d: m.data, ramp_time: ramp }, "force setpoint");
             }
         }
-        while let Ok(Some((m, _))) = self.io.sp_pos.take() {
-            any = true;
+        while let Some(m) = next(&self.io.sp_pos, c, &mut any) {
             let (x, y) = (m.point.x, m.point.y);
             let (_, r) = self.rules.get();
             if !(x.is_finite() && y.is_finite() && m.point.z.is_finite()) {
@@ -163,8 +182,7 @@ impl Receiver {
                 self.hand_over(SetpointRequest::Tool { x, y, ramp_time: ramp }, "position setpoint");
             }
         }
-        while let Ok(Some((m, _))) = self.io.sp_joint.take() {
-            any = true;
+        while let Some(m) = next(&self.io.sp_joint, c, &mut any) {
             if m.data.len() != self.n1 {
                 c.reject(Reject::SetpointLength, &format!("joint setpoint has {} values, expected {} (q1: all joints but '{}')", m.data.len(), self.n1, self.q2_name));
             } else if !validate::finite(&m.data) {
@@ -176,8 +194,7 @@ impl Receiver {
                 self.hand_over(SetpointRequest::Joint { q1d, ramp_time: self.rules.get().1.default_ramp }, "joint setpoint");
             }
         }
-        while let Ok(Some((m, _))) = self.io.sp_hyb.take() {
-            any = true;
+        while let Some(m) = next(&self.io.sp_hyb, c, &mut any) {
             let (x, y) = (m.position.x, m.position.y);
             let (_, r) = self.rules.get();
             if !(x.is_finite() && y.is_finite() && m.force.is_finite() && m.ramp_time.is_finite()) {
@@ -191,8 +208,7 @@ impl Receiver {
                 }
             }
         }
-        while let Ok(Some(_)) = self.io.rearm.take() {
-            any = true;
+        while next(&self.io.rearm, c, &mut any).is_some() {
             tracing::info!("re-arm requested (hybrid_smc/rearm)");
             self.rearm.store(true, Ordering::Relaxed);
         }

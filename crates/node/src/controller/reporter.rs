@@ -52,6 +52,16 @@ impl EventLog {
                 }
             }
             Event::StartPitch(pitch) => tracing::info!(pitch, "position setpoints keep the start pitch"),
+            Event::PublishFailed => {
+                if let Some(k) = self.limiter.allow(2, now) {
+                    tracing::warn!(
+                        count = stats.publish_failures.load(Ordering::Relaxed),
+                        suppressed = k,
+                        "torque command NOT published: the command writer refused it or blocked past its max_blocking_time; \
+                         the drive is not getting this period's torque"
+                    );
+                }
+            }
             Event::Rearm(_) => {}
         }
     }
@@ -68,6 +78,7 @@ pub fn reporter(
     let state_period = if p.state_rate > 0.0 { Duration::from_secs_f64(1.0 / p.state_rate) } else { Duration::from_secs(3600) };
     let diag_period_ns = if p.diag_rate > 0.0 { (1e9 / p.diag_rate) as i64 } else { i64::MAX };
     let mut last_diag = rt::now_ns();
+    let mut last_publish_failures = 0u64;
     let names: Vec<String> = (0..n1).map(|i| format!("s1[{i}]: eq. (4) WM condition")).collect();
     while !stop.load(Ordering::Relaxed) {
         // polled: the control thread hands snapshots over lock-free (crate::handoff)
@@ -102,7 +113,9 @@ pub fn reporter(
                 rejected_inputs: stats.counters.total(),
                 steps: stats.steps.load(Ordering::Relaxed),
             };
-            let _ = state_pub.publish(msg);
+            if state_pub.publish(msg).is_err() {
+                stats.state_publish_failures.fetch_add(1, Ordering::Relaxed);
+            }
         }
         let now = rt::now_ns();
         if now - last_diag >= diag_period_ns {
@@ -131,6 +144,9 @@ pub fn reporter(
                 kv("params.live_applied", stats.live_applied.load(Ordering::Relaxed).to_string()),
                 kv("params.live_refused", stats.live_refused.load(Ordering::Relaxed).to_string()),
                 kv("events_dropped", stats.events_dropped.load(Ordering::Relaxed).to_string()),
+                kv("command_publish_failures", stats.publish_failures.load(Ordering::Relaxed).to_string()),
+                kv("state_publish_failures", stats.state_publish_failures.load(Ordering::Relaxed).to_string()),
+                kv("diagnostics_publish_failures", stats.diag_publish_failures.load(Ordering::Relaxed).to_string()),
                 kv("rss_mb", format!("{rss:.1}")),
                 kv("cpu_time_s", format!("{cpu:.2}")),
             ];
@@ -152,6 +168,14 @@ pub fn reporter(
                 }
                 Some(safety::State::Stopped) => (1u8, "stopped".to_string()),
             };
+            // torque commands that did not go out since the last report: at least a warning
+            let pf = stats.publish_failures.load(Ordering::Relaxed);
+            let (level, message) = if pf > last_publish_failures && level < 2 {
+                (1u8, format!("{message}; WARNING: {} torque command(s) not published since the last report (writer refused / blocked)", pf - last_publish_failures))
+            } else {
+                (level, message)
+            };
+            last_publish_failures = pf;
             if let Some(st) = s.safety {
                 values.push(kv("safety.state", st.state.name().to_string()));
                 values.push(kv("safety.fault", st.state.fault().map(|f| f.name()).unwrap_or("").to_string()));
@@ -164,7 +188,7 @@ pub fn reporter(
                     values.push(kv(&format!("safety.{name}"), (v + r).to_string()));
                 }
             }
-            let _ = diag_pub.publish(DiagnosticArray {
+            let sent = diag_pub.publish(DiagnosticArray {
                 header: msgs::Header { stamp: msgs::Time::now(), frame_id: String::new() },
                 status: vec![DiagnosticStatus {
                     level,
@@ -174,6 +198,9 @@ pub fn reporter(
                     values,
                 }],
             });
+            if sent.is_err() {
+                stats.diag_publish_failures.fetch_add(1, Ordering::Relaxed);
+            }
         }
     }
 }

@@ -64,6 +64,11 @@ pub struct Stats {
     pub live_refused: AtomicU64,
     /// Control-thread events that did not fit the queue to the reporter.
     pub events_dropped: AtomicU64,
+    /// Torque commands the writer did not take (refused / blocked past its time).
+    pub publish_failures: AtomicU64,
+    /// `/hybrid_smc/state` and `/diagnostics` samples their writers did not take.
+    pub state_publish_failures: AtomicU64,
+    pub diag_publish_failures: AtomicU64,
 }
 
 impl Default for Stats {
@@ -84,6 +89,9 @@ impl Default for Stats {
             live_applied: AtomicU64::new(0),
             live_refused: AtomicU64::new(0),
             events_dropped: AtomicU64::new(0),
+            publish_failures: AtomicU64::new(0),
+            state_publish_failures: AtomicU64::new(0),
+            diag_publish_failures: AtomicU64::new(0),
         }
     }
 }

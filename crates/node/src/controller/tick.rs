@@ -66,9 +66,6 @@ impl ControlLoop {
         }
         let live = self.live.as_mut().and_then(|r| r.newer());
         let out = self.pipeline.update(&Input { now_ns: now, joint_seq: seq, joints: js, wrench: w, rearm, live });
-        if !matches!(out.decision.state, safety::State::Running | safety::State::Inactive) {
-            self.stats.counters.count(Reject::Stale);
-        }
         let (stats, rearm_out, events) = (&self.stats, &mut self.rearm_out, &self.events);
         self.pipeline.events().drain(|e| {
             match e {
@@ -93,6 +90,16 @@ impl ControlLoop {
             }
         });
         out
+    }
+
+    /// The write stage's result for this period's torque (`ok`: the writer took it),
+    /// at `now`: to the pipeline (supervisor: counted, a run of failures latches
+    /// `command_publish_failed`) and the statistics (`/diagnostics` warning).
+    pub fn published(&mut self, ok: bool, now: i64) {
+        if !ok {
+            self.stats.publish_failures.fetch_add(1, Ordering::Relaxed);
+        }
+        self.pipeline.published(ok, now);
     }
 
     /// The snapshot of the pipeline's state (without timing).
@@ -235,8 +242,12 @@ impl ControlThread {
             // write stage
             if per.publish {
                 out.data.set(per.command.tau());
-                let _ = cmd_pub.publish(out);
-                published_any = true;
+                // a refused or timed-out write is the controller's business: the drive
+                // is not getting the torque (counted, warned, a run of them latches
+                // command_publish_failed)
+                let ok = cmd_pub.publish(out).is_ok();
+                lp.published(ok, rt::now_ns());
+                published_any |= ok;
             }
             let done = rt::now_ns();
             let compute = done - wake_ns.min(now);
@@ -269,8 +280,10 @@ impl ControlThread {
         let c = lp.pipeline.shutdown();
         if c.publish && published_any {
             out.data.set(c.tau());
-            let _ = cmd_pub.publish(out);
-            tracing::info!(tau = ?c.tau(), source = ?c.source, "final shutdown command published");
+            match cmd_pub.publish(out) {
+                Ok(()) => tracing::info!(tau = ?c.tau(), source = ?c.source, "final shutdown command published"),
+                Err(e) => tracing::error!(tau = ?c.tau(), source = ?c.source, "final shutdown command NOT published: {e:?}"),
+            }
             // let the reliable writer hand the sample out before the participant goes away
             std::thread::sleep(Duration::from_millis(100));
         }
