@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>hybrid_smc_msgs</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Messages of the hybrid-smc controller: HybridSetpoint (position, force, ramp) and ControllerState (sliding variables, force, torques, phase, gain conditions, loop timing).</description>
   <maintainer email="maintainers@example.com">hybrid-smc maintainers</maintainer>
   <license>Apache-2.0</license>

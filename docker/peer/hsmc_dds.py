@@ -157,10 +157,10 @@ class ControllerState(IdlStruct, typename="hybrid_smc_msgs::msg::dds_::Controlle
     phase_name: str = ""
     s1: sequence[float64] = field(default_factory=list)
     s2: float64 = 0.0
-    # `lambda` is a Python keyword: the IDL member is named lambda_ here, which changes
-    # nothing on the wire (CDR carries no member names for @final types).
-    lambda_: float64 = 0.0
-    lambda_d: float64 = 0.0
+    # measured normal force λ and its setpoint λd (N); named lambda / lambda_d before
+    # hybrid_smc_msgs 0.2.0 (`lambda` is a Python keyword)
+    force: float64 = 0.0
+    force_setpoint: float64 = 0.0
     tau: sequence[float64] = field(default_factory=list)
     tau_dot: sequence[float64] = field(default_factory=list)
     q: sequence[float64] = field(default_factory=list)

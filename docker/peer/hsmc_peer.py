@@ -133,12 +133,12 @@ class Convergence:
         return max(self.rel * abs(ld), self.abs_n)
 
     def ok(self, st):
-        ld = st.lambda_d if self.target is None else self.target
-        if self.target is not None and abs(st.lambda_d - self.target) > 1e-6 * max(1.0, abs(self.target)):
+        ld = st.force_setpoint if self.target is None else self.target
+        if self.target is not None and abs(st.force_setpoint - self.target) > 1e-6 * max(1.0, abs(self.target)):
             return False  # the controller has not taken the new setpoint (yet)
         pe = position_error(st)
         return (running(st) and s1_max(st) < self.s1_tol
-                and abs(st.lambda_ - ld) < self.force_tol(ld)
+                and abs(st.force - ld) < self.force_tol(ld)
                 and (pe is None or pe < self.pos_tol))
 
     def update(self, st, now=None):

@@ -22,7 +22,7 @@ def line(p, t0):
     f = f"{wrench_force(w):7.3f}" if w is not None else "    n/a"
     phase = st.phase_name or PHASE_NAMES.get(st.phase, "?")
     return (f"[{time.monotonic() - t0:6.1f} s] {phase:8s}"
-            f" lambda {st.lambda_:7.3f} N  lambda_d {st.lambda_d:7.3f} N  |F| {f} N"
+            f" lambda {st.force:7.3f} N  lambda_d {st.force_setpoint:7.3f} N  |F| {f} N"
             f"  max|s1| {s1_max(st):.2e}  tool ({st.tool_position.x:+.4f}, {st.tool_position.y:+.4f})"
             f" -> ({st.position_setpoint.x:+.4f}, {st.position_setpoint.y:+.4f})")
 
@@ -38,8 +38,8 @@ def wait_converged(p, conv, timeout, t0, label):
             next_print = now + 1.0
         if conv.update(p.state.sample if p.state.age() < 0.5 else None, now):
             st = p.state.sample
-            print(f"CONVERGED ({label}) after {now - t0:.1f} s: lambda {st.lambda_:.3f} N "
-                  f"(lambda_d {st.lambda_d:.3f} N), max|s1| {s1_max(st):.2e}", flush=True)
+            print(f"CONVERGED ({label}) after {now - t0:.1f} s: lambda {st.force:.3f} N "
+                  f"(lambda_d {st.force_setpoint:.3f} N), max|s1| {s1_max(st):.2e}", flush=True)
             return True
         time.sleep(0.02)
     print(f"NOT CONVERGED ({label}) within {timeout:.0f} s", flush=True)

@@ -9,11 +9,12 @@ uint8 phase
 string phase_name
 # s1 = e1' + c e1 (rad/s), one per q1 joint (all joints but q2)
 float64[] s1
-# s2 = lambda - lambda_d (N)
+# s2 = force - force_setpoint (N), the force error (lambda - lambda_d in the paper)
 float64 s2
-# measured normal force (N, > 0 pressing) and its setpoint
-float64 lambda
-float64 lambda_d
+# measured normal contact force lambda (N, > 0 pressing) and its setpoint lambda_d (N)
+# (named force / force_setpoint: `lambda` is a Python keyword, which rosidl refuses)
+float64 force
+float64 force_setpoint
 # joint torques (N m) and their derivatives (N m/s), URDF joint order
 float64[] tau
 float64[] tau_dot

@@ -49,5 +49,5 @@ else:
         s1 = [0.5 * (ld - lam) / max(ld, 1.0)] * 3 if fresh else [0.0] * 3
         steps += 1
         stw.write(m.ControllerState(phase=phase, phase_name=m.PHASE_NAMES[phase], s1=s1,
-                                    lambda_=lam, lambda_d=ld, steps=steps))
+                                    force=lam, force_setpoint=ld, steps=steps))
         time.sleep(0.01)

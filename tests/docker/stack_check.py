@@ -38,7 +38,7 @@ def fmt_state(st):
     if st is None:
         return "no state"
     pe = position_error(st)
-    return (f"phase {st.phase}/{st.phase_name} lambda {st.lambda_:.3f} lambda_d {st.lambda_d:.3f} "
+    return (f"phase {st.phase}/{st.phase_name} lambda {st.force:.3f} lambda_d {st.force_setpoint:.3f} "
             f"max|s1| {s1_max(st):.2e} |p-pd| {'n/a' if pe is None else f'{pe * 1e3:.1f} mm'} steps {st.steps}")
 
 
@@ -83,7 +83,7 @@ def phase_converge(p, a):
                     a.timeout, "initial convergence"):
         done(1, error="no convergence at the initial setpoint", last=fmt_state(p.state.sample))
     st = p.state.sample
-    FINDINGS["initial"] = {"s": round(time.monotonic() - t0, 2), "lambda": st.lambda_, "lambda_d": st.lambda_d,
+    FINDINGS["initial"] = {"s": round(time.monotonic() - t0, 2), "lambda": st.force, "lambda_d": st.force_setpoint,
                            "wrench_F": wrench_force(p.wrench.sample), "pos_err_m": position_error(st)}
     say(f"converged at the initial setpoint: {fmt_state(st)}")
     n = p.publish_force(a.force)
@@ -100,7 +100,7 @@ def phase_converge(p, a):
             p.force_writer.write(m.Float64(data=a.force))
             resent[0] = True
         st = p.state.sample
-        return st is not None and abs(st.lambda_d - a.force) < 1e-6 * max(1.0, abs(a.force))
+        return st is not None and abs(st.force_setpoint - a.force) < 1e-6 * max(1.0, abs(a.force))
 
     if not wait_for(p, taken, a.timeout, "setpoint taken"):
         done(1, error="controller did not take the new force setpoint", last=fmt_state(p.state.sample))
@@ -111,8 +111,8 @@ def phase_converge(p, a):
         done(1, error="no convergence at the new force setpoint", last=fmt_state(p.state.sample),
              wrench_F=wrench_force(p.wrench.sample) if p.wrench.sample else None)
     st, w = p.state.sample, p.wrench.sample
-    FINDINGS["new_setpoint"] = {"s": round(time.monotonic() - t1, 2), "lambda": st.lambda_,
-                                "lambda_d": st.lambda_d, "wrench_F": wrench_force(w), "pos_err_m": position_error(st)}
+    FINDINGS["new_setpoint"] = {"s": round(time.monotonic() - t1, 2), "lambda": st.force,
+                                "lambda_d": st.force_setpoint, "wrench_F": wrench_force(w), "pos_err_m": position_error(st)}
     say(f"converged at {a.force} N: {fmt_state(st)}, |F| {wrench_force(w):.3f} N")
     done(0)
 
@@ -219,7 +219,7 @@ def phase_recover(p, a):
              {kv.key: kv.value for st in p.diag.sample.status for kv in st.values[:40]})
     st = p.state.sample
     say(f"recovered: {fmt_state(st)}, |F| {wrench_force(p.wrench.sample):.3f} N")
-    done(0, recovered_s=round(time.monotonic() - t0, 2), rearm_sent=rearms[0], lambda_=st.lambda_,
+    done(0, recovered_s=round(time.monotonic() - t0, 2), rearm_sent=rearms[0], lambda_=st.force,
          wrench_F=wrench_force(p.wrench.sample))
 
 

@@ -281,16 +281,16 @@ int main(int argc, char** argv) {
             pump();
             js_log.clear();
             const double t = stamp(st.header().stamp());
-            const double fe = std::fabs(st.lambda() - expect_force);
+            const double fe = std::fabs(st.force() - expect_force);
             const double pe = std::hypot(st.tool_position().x() - a.x, st.tool_position().y() - a.y);
-            const bool good = fe < a.force_tol && pe < a.pos_tol && st.lambda_d() == expect_force;
+            const bool good = fe < a.force_tol && pe < a.pos_tol && st.force_setpoint() == expect_force;
             if (good && ok_since < 0) ok_since = t;
             if (!good) ok_since = -1.0;
             if (ok_since >= 0 && t - ok_since > 0.5) break;
             if (t - t_sp > a.settle && wall() - wall_sp > a.settle) {
                 std::fprintf(stderr,
                              "peer: FAIL not converged %s after %.1f s: |λ-λd| = %.3f N (λ %.3f, λd %.3f, expected %.3f), |p-pd| = %.2e m, phase %s\n",
-                             what, a.settle, fe, st.lambda(), st.lambda_d(), expect_force, pe, st.phase_name().c_str());
+                             what, a.settle, fe, st.force(), st.force_setpoint(), expect_force, pe, st.phase_name().c_str());
                 return 1;
             }
             sleep_ms(5);
@@ -298,7 +298,7 @@ int main(int argc, char** argv) {
         const auto& fw = wr.wrench().force();
         const double fmag = std::sqrt(fw.x() * fw.x() + fw.y() * fw.y() + fw.z() * fw.z());
         std::printf("peer: converged %s at sim t = %.3f s after t = %.3f: λ = %.3f N, |f_wrench| = %.3f N, tool = (%.4f, %.4f), phase %s\n",
-                    what, ok_since - t_sp, t_sp, st.lambda(), fmag, st.tool_position().x(), st.tool_position().y(),
+                    what, ok_since - t_sp, t_sp, st.force(), fmag, st.tool_position().x(), st.tool_position().y(),
                     st.phase_name().c_str());
         if (std::fabs(fmag - expect_force) > 2 * a.force_tol) {
             std::fprintf(stderr, "peer: FAIL /wrench magnitude %.3f N far from λd %.3f\n", fmag, expect_force);

@@ -91,7 +91,7 @@ class Rig:
         while time.monotonic() < end:
             now = time.monotonic()
             with self.dm.lock:
-                win = [(t, p, m.lambda_ - m.lambda_d, m.lambda_d) for (t, p, m) in self.dm.states if t >= now - 0.5]
+                win = [(t, p, m.force - m.force_setpoint, m.force_setpoint) for (t, p, m) in self.dm.states if t >= now - 0.5]
             if len(win) >= 20 and win[0][0] >= t_start:
                 err = abs(sum(e for _, _, e, _ in win) / len(win))
                 rms = (sum(e * e for _, _, e, _ in win) / len(win)) ** 0.5

@@ -101,7 +101,7 @@ def run_condition(a, peer, tm, dm, js, name, loss, delay):
             with dm.lock:
                 if t_first is None and dm.states:
                     t_first = dm.states[0][0]
-                win = [(t, p, m.lambda_ - m.lambda_d, m.lambda_d) for (t, p, m) in dm.states if t >= now - 0.5]
+                win = [(t, p, m.force - m.force_setpoint, m.force_setpoint) for (t, p, m) in dm.states if t >= now - 0.5]
             if t_first is None or len(win) < 20 or win[0][0] < t_first + 0.01:
                 continue
             e = [x[2] for x in win]
@@ -114,7 +114,7 @@ def run_condition(a, peer, tm, dm, js, name, loss, delay):
         t0 = time.monotonic()
         time.sleep(a.measure)
         with dm.lock:
-            w = [(m.lambda_ - m.lambda_d, m.s1, p, m.lambda_d) for (t, p, m) in dm.states if t >= t0]
+            w = [(m.force - m.force_setpoint, m.s1, p, m.force_setpoint) for (t, p, m) in dm.states if t >= t0]
         if w:
             e = [x[0] for x in w]
             res["force_mean_n"] = sum(e) / len(e)

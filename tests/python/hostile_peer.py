@@ -89,14 +89,14 @@ def ramp_rate_checks(sp_f, sp_h, dm, check, sent):
           f"controller running before the ramp-rate checks (phase {m0.phase_name if m0 else None})")
     if m0 is None:
         return
-    lam0, target = m0.lambda_d, 40.0
+    lam0, target = m0.force_setpoint, 40.0
     t0 = time.monotonic()
     sp_f.write(F.Float64(target))
     sent["safety.setpoint_ramp_stretched"] = 1
     # 1.875·30 N / 0.3 s = 188 N/s unstretched; stretched: 1.875·30/100 = 0.56 s
     need = 1.875 * abs(target - lam0) / FORCE_RATE
     time.sleep(need + 1.0)
-    win = [(t, m.lambda_d) for (t, m) in states_since(t0)]
+    win = [(t, m.force_setpoint) for (t, m) in states_since(t0)]
     slopes = [(b[1] - a[1]) / (b[0] - a[0]) for a, b in zip(win, win[1:]) if b[0] - a[0] > 0.02]
     top = max((abs(x) for x in slopes), default=float("nan"))
     arrived = bool(win) and abs(win[-1][1] - target) < 1e-6
@@ -114,7 +114,7 @@ def ramp_rate_checks(sp_f, sp_h, dm, check, sent):
     sent["setpoint_too_fast"] = 1
     sent["safety.setpoint_speed"] = 1
     time.sleep(0.6)
-    after = [m.lambda_d for (t, m) in states_since(t1)]
+    after = [m.force_setpoint for (t, m) in states_since(t1)]
     check(bool(after) and all(abs(v - target) < 1e-6 for v in after),
           f"too-fast hybrid setpoint refused: λd stays {target} N ({after[:1]} .. {after[-1:]})")
 

@@ -41,7 +41,7 @@ def param(rig, *args):
 
 def lambda_d(rig):
     s = rig.dm.latest_state()
-    return s[2].lambda_d if s else None
+    return s[2].force_setpoint if s else None
 
 
 def fresh_counter(rig, key):

@@ -120,10 +120,10 @@ def main():
         pump()
         st, w = last["st"], last["w"]
         t = st.header.stamp.sec + st.header.stamp.nanosec * 1e-9
-        lam = st.lambda_  # the controller's λ (sensor frame rotated there); /wrench checked below
+        lam = st.force  # the controller's λ (sensor frame rotated there); /wrench checked below
         fe = abs(lam - a.force)
         pe = math.hypot(st.tool_position.x - a.x, st.tool_position.y - a.y)
-        good = fe < a.force_tol and pe < a.pos_tol and st.lambda_d == a.force
+        good = fe < a.force_tol and pe < a.pos_tol and st.force_setpoint == a.force
         if good and ok_since is None:
             ok_since = t
         if not good:
@@ -138,7 +138,7 @@ def main():
     # the wrench stream itself agrees (|f| ≈ λ for a frictionless plane)
     w = last["w"].wrench.force
     fmag = math.sqrt(w.x ** 2 + w.y ** 2 + w.z ** 2)
-    print(f"peer: converged at sim t = {ok_since - t_sp:.3f} s after the setpoints: λ = {st.lambda_:.3f} N, |f_wrench| = {fmag:.3f} N,"
+    print(f"peer: converged at sim t = {ok_since - t_sp:.3f} s after the setpoints: λ = {st.force:.3f} N, |f_wrench| = {fmag:.3f} N,"
           f" tool = ({st.tool_position.x:.4f}, {st.tool_position.y:.4f}), torques seen {torques}", flush=True)
     if abs(fmag - a.force) > 2 * a.force_tol:
         print(f"peer: FAIL /wrench magnitude {fmag:.3f} N far from λd {a.force}", file=sys.stderr)

@@ -65,7 +65,7 @@ def main():
     while time.time() < t_end:
         rclpy.spin_once(n, timeout_sec=0.01)
         s = n.state
-        fe = abs(s.lambda_ - a.force) if hasattr(s, "lambda_") else abs(getattr(s, "lambda") - a.force)
+        fe = abs(s.force - a.force)
         pe = math.hypot(s.tool_position.x - a.x, s.tool_position.y - a.y)
         if fe < 1.0 and pe < 0.005:
             ok_since = ok_since or time.time()

@@ -298,7 +298,7 @@ fn run(d: &Plan) -> Result<bool, String> {
             got = true;
             let t = m.header.stamp.as_secs() - t0;
             let (f, p) = if t < half { (d.force1, pos1) } else { (d.force2, pos2) };
-            let fe = m.lambda - f;
+            let fe = m.force - f;
             let pe = ((m.tool_position.x - p[0]).powi(2) + (m.tool_position.y - p[1]).powi(2)).sqrt();
             if t >= half && second_sent {
                 err2.push((t, fe));
@@ -307,9 +307,9 @@ fn run(d: &Plan) -> Result<bool, String> {
                 err1.push((t, fe));
                 perr1.push((t, pe));
             }
-            lambda_max = lambda_max.max(m.lambda);
+            lambda_max = lambda_max.max(m.force);
             if t > 0.5 {
-                lambda_min_after = lambda_min_after.min(m.lambda);
+                lambda_min_after = lambda_min_after.min(m.force);
             }
             last = m;
         }
@@ -323,7 +323,7 @@ fn run(d: &Plan) -> Result<bool, String> {
             let smax = last.s1.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             print!(
                 "\r t={:6.2}s  λ={:7.3} N  λd={:6.2} N  tool=({:+.4}, {:+.4}) m  max|s1|={:.2e}  {:<8} overruns={} rejected={}   ",
-                t, last.lambda, last.lambda_d, last.tool_position.x, last.tool_position.y, smax, last.phase_name, last.overruns, last.rejected_inputs
+                t, last.force, last.force_setpoint, last.tool_position.x, last.tool_position.y, smax, last.phase_name, last.overruns, last.rejected_inputs
             );
             let _ = std::io::stdout().flush();
         }

@@ -242,8 +242,10 @@ pub struct ControllerState {
     pub phase_name: String,
     pub s1: Vec<f64>,
     pub s2: f64,
-    pub lambda: f64,
-    pub lambda_d: f64,
+    /// Measured normal contact force λ, N (> 0 pressing). Named `lambda` before 0.2.0.
+    pub force: f64,
+    /// Its setpoint λd, N. Named `lambda_d` before 0.2.0.
+    pub force_setpoint: f64,
     pub tau: Vec<f64>,
     pub tau_dot: Vec<f64>,
     pub q: Vec<f64>,
