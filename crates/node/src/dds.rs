@@ -1,6 +1,6 @@
 //! DDS plumbing shared by the nodes: context (ROS_DOMAIN_ID), node, topics by resolved
 //! name, mailbox.
-use std::sync::{Condvar, Mutex};
+use std::sync::{Arc, Condvar, Mutex, OnceLock};
 use std::time::Duration;
 
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
@@ -19,10 +19,23 @@ pub fn domain_id() -> Result<u16, String> {
     }
 }
 
+/// The REP 2016 type hash (`RIHS01_…`) of a DDS type name, for the types the nodes use
+/// (crate `typehash`); `None` for others.
+pub fn type_hash(dds_type: &str) -> Option<String> {
+    static REGISTRY: OnceLock<Option<typehash::Registry>> = OnceLock::new();
+    REGISTRY.get_or_init(|| typehash::Registry::standard().ok()).as_ref()?.hash_for_dds_type(dds_type)
+}
+
+/// The DDS context every process of this project opens: `ROS_DOMAIN_ID`, and every
+/// endpoint announcing its type hash in USER_DATA as ROS 2 Jazzy's rmw do (REP 2016).
+pub fn open_context() -> Result<Context, String> {
+    let dom = domain_id()?;
+    Context::with_options(ContextOptions::new().domain_id(dom).type_hashes(Arc::new(type_hash))).map_err(|e| format!("DDS: {e:?}"))
+}
+
 /// Opens the DDS participant and the ROS node.
 pub fn open_node(args: &RosArgs, default_name: &str, opts: NodeOptions) -> Result<(Context, Node), String> {
-    let dom = domain_id()?;
-    let ctx = Context::with_options(ContextOptions::new().domain_id(dom)).map_err(|e| format!("DDS: {e:?}"))?;
+    let ctx = open_context()?;
     let ns = args.namespace();
     let name = args.node_name(default_name);
     let nn = NodeName::new(&ns, name).map_err(|e| format!("node name '{ns}/{name}': {e:?}"))?;

@@ -1,0 +1,140 @@
+//! What a ROS 2 graph sees of the two nodes (issue 10). Every endpoint `hybrid-smc sim`
+//! and `hybrid-smc controller` announce carries USER_DATA `typehash=RIHS01_…;` with the
+//! hash rosidl gives its type (REP 2016; the hashes come from the oracle file of crate
+//! typehash, copied from a ROS 2 Jazzy build). Without that USER_DATA every Jazzy tool
+//! warns once per endpoint. `/clock` has one type, rosgraph_msgs/msg/Clock: upstream
+//! ros2-client subscribed it as builtin_interfaces/msg/Time in every node.
+//!
+//! Starts both programs and watches their discovery data from a plain RustDDS
+//! participant. It opens DDS participants, so it re-runs itself inside
+//! ../shared/tools/netns-run (or $NETNS_RUN) unless it already is inside one.
+
+use std::{
+    collections::BTreeMap,
+    process::{Child, Command, Stdio},
+    time::{Duration, Instant},
+};
+
+use rustdds::{DomainParticipant, DomainParticipantStatusEvent, StatusEvented};
+
+const TEST: &str = "every_endpoint_announces_its_type_hash_and_clock_has_one_type";
+
+#[test]
+fn every_endpoint_announces_its_type_hash_and_clock_has_one_type() {
+    if std::env::var("NETNS_RUN_INSIDE").as_deref() == Ok("1") {
+        exercise();
+        return;
+    }
+    let netns = std::env::var("NETNS_RUN")
+        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/tools/netns-run").to_string());
+    assert!(std::path::Path::new(&netns).exists(), "no netns-run at {netns} (set NETNS_RUN)");
+    let out = Command::new("timeout")
+        .args(["120", &netns])
+        .arg(std::env::current_exe().unwrap())
+        .args([TEST, "--exact", "--nocapture", "--test-threads=1"])
+        .output()
+        .expect("run the test under netns-run");
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    println!("{text}");
+    assert!(out.status.success(), "child failed: {text}");
+    assert!(text.contains("1 passed"), "the child ran no test: {text}");
+}
+
+/// `pkg/msg/Type` → hash, from the oracle file (hashes rosidl wrote in a ROS 2 build).
+fn oracle() -> BTreeMap<String, String> {
+    include_str!("../../typehash/tests/data/rihs01.txt")
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| l.split_once(' ').map(|(a, b)| (a.to_string(), b.trim().to_string())))
+        .collect()
+}
+
+/// `pkg::msg::dds_::Type_` → `pkg/msg/Type`.
+fn ros_type(dds: &str) -> Option<String> {
+    let p: Vec<&str> = dds.split("::").collect();
+    match p[..] {
+        [pkg, kind, "dds_", name] => Some(format!("{pkg}/{kind}/{}", name.strip_suffix('_')?)),
+        _ => None,
+    }
+}
+
+struct Kill(Child);
+impl Drop for Kill {
+    fn drop(&mut self) {
+        unsafe { libc::kill(self.0.id() as i32, libc::SIGINT) };
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(3) {
+            if let Ok(Some(_)) = self.0.try_wait() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn start(args: &[&str]) -> Kill {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    Kill(
+        Command::new(env!("CARGO_BIN_EXE_hybrid-smc"))
+            .current_dir(root)
+            .args(args)
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::null())
+            .spawn()
+            .expect("start hybrid-smc"),
+    )
+}
+
+fn exercise() {
+    let observer = DomainParticipant::new(0).expect("observer participant");
+    let status = observer.status_listener();
+    let _sim = start(&["sim", "--ros-args", "--params-file", "config/sim.yaml"]);
+    std::thread::sleep(Duration::from_millis(500));
+    let _ctl = start(&["controller", "--ros-args", "--params-file", "config/controller.yaml"]);
+
+    // guid → (reader?, topic, type, user data)
+    let mut seen: BTreeMap<String, (bool, String, String, Vec<u8>)> = BTreeMap::new();
+    let t0 = Instant::now();
+    let mut last_new = Instant::now();
+    while t0.elapsed() < Duration::from_secs(20) && (seen.len() < 40 || last_new.elapsed() < Duration::from_secs(2)) {
+        match status.try_recv_status() {
+            Some(DomainParticipantStatusEvent::ReaderDetected { reader: e }) => {
+                seen.insert(format!("{:?}", e.guid), (true, e.topic_name, e.type_name, e.user_data));
+                last_new = Instant::now();
+            }
+            Some(DomainParticipantStatusEvent::WriterDetected { writer: e }) => {
+                seen.insert(format!("{:?}", e.guid), (false, e.topic_name, e.type_name, e.user_data));
+                last_new = Instant::now();
+            }
+            Some(_) => {}
+            None => std::thread::sleep(Duration::from_millis(20)),
+        }
+    }
+    let hashes = oracle();
+    let mut bad = Vec::new();
+    // the DDS built-in discovery endpoints (DCPS…) are no ROS endpoints; rmw skips them too
+    seen.retain(|_, v| !v.1.starts_with("DCPS"));
+    for (reader, topic, ty, ud) in seen.values() {
+        let kind = if *reader { "reader" } else { "writer" };
+        let want = ros_type(ty).and_then(|t| hashes.get(&t)).map(|h| format!("typehash={h};"));
+        let got = String::from_utf8_lossy(ud);
+        match want {
+            Some(w) if w == got => {}
+            w => bad.push(format!("{kind} {topic} [{ty}]: USER_DATA '{got}', want {w:?}")),
+        }
+        if topic == "rt/clock" && ty != "rosgraph_msgs::msg::dds_::Clock_" {
+            bad.push(format!("{kind} of rt/clock with type {ty}"));
+        }
+    }
+    let topics: Vec<&str> = seen.values().map(|v| v.1.as_str()).collect();
+    println!("{} ROS endpoints seen, {} bad", seen.len(), bad.len());
+    for t in ["rt/joint_states", "rt/clock", "rt/rosout", "ros_discovery_info", "rt/hybrid_smc/state", "rt/parameter_events"] {
+        assert!(topics.contains(&t), "no endpoint on {t} seen (saw {topics:?})");
+    }
+    assert!(topics.iter().any(|t| t.starts_with("rq/") && t.ends_with("get_parametersRequest")), "no parameter service seen");
+    assert!(topics.iter().any(|t| t.starts_with("rq/") && t.ends_with("rearmRequest")), "no rearm service seen");
+    assert!(seen.values().filter(|v| v.1 == "rt/clock").count() >= 3, "sim's writer and both nodes' readers of /clock");
+    assert!(bad.is_empty(), "{} of {} endpoints wrong:\n{}", bad.len(), seen.len(), bad.join("\n"));
+}
