@@ -107,6 +107,7 @@ param_table! {
     reaction: Reaction = "watchdog.reaction", Str, "hold", Check::OneOf(Reaction::NAMES), Len::Any, "", false, "Safe reaction to stale data: hold (gravity-compensated joint hold, nominal model), freeze_last_torque, zero_torque (reached at the torque-rate limit)";
     check_wrench: bool = "watchdog.check_wrench", Bool, "true", Check::Any, Len::Any, "", false, "The watchdog also watches /wrench";
     auto_arm: bool = "safety.auto_arm", Bool, "true", Check::Any, Len::Any, "", false, "Start controlling by itself on the first fresh data (else hold until activated / re-armed)";
+    lifecycle_autostart: bool = "lifecycle.autostart", Bool, "true", Check::Any, Len::Any, "", false, "At start, take the ROS 2 lifecycle unconfigured → inactive → active by itself (false: wait in unconfigured for `ros2 lifecycle set … configure` / `activate`; nothing is published until active)";
     shutdown: ShutdownCommand = "safety.shutdown", Str, "gravity", Check::OneOf(ShutdownCommand::NAMES), Len::Any, "", false, "Final command on SIGINT/SIGTERM: gravity g(q) of the nominal model, zero, or the last torque";
     hold_kp: Vec<f64> = "hold.kp", DoubleArray, "[]", Check::closed(0.0, 1e6), Len::JointsOrEmpty, "N·m/rad", false, "Hold reaction stiffness per joint; empty = derived from hold.bandwidth_rad_s";
     hold_kd: Vec<f64> = "hold.kd", DoubleArray, "[]", Check::closed(0.0, 1e5), Len::JointsOrEmpty, "N·m·s/rad", false, "Hold reaction damping per joint; empty = critically damped";

@@ -263,6 +263,35 @@ impl Pipeline {
         c
     }
 
+    /// Lifecycle deactivate (active → inactive, `crate::lifecycle`): the same final
+    /// command as [`Pipeline::shutdown`] (`safety.shutdown`, sent once), then nothing
+    /// until [`Pipeline::activate`].
+    pub fn deactivate(&mut self) -> Command {
+        self.shutdown()
+    }
+
+    /// Lifecycle activate (inactive → active): the supervisor starts over from
+    /// `inactive` (fresh data, then `auto_arm` or a re-arm), and the law restarts from
+    /// the measurement when it runs again; the setpoint in force is kept.
+    pub fn activate(&mut self) {
+        self.sup.restart();
+        self.note_state();
+    }
+
+    /// Lifecycle cleanup (inactive → unconfigured): forgets the run-time state — the
+    /// setpoints received (back to the configured ones), the first start (the next
+    /// start takes its target from the arm again) — as after [`Pipeline::new`].
+    pub fn cleanup(&mut self) {
+        self.sp = Setpoint::joint(self.model.sp_force, &[], self.model.sp_ramp);
+        self.pitch = self.model.sp_pitch;
+        self.started_once = false;
+        self.sp_changed = false;
+        self.target_from_start = true;
+        self.fresh_target = false;
+        self.have_tau = false;
+        self.last_step_seq = 0;
+    }
+
     fn note_state(&mut self) {
         let st = self.sup.state();
         if st != self.last_state {

@@ -209,3 +209,39 @@ fn control_period_allocates_nothing_on_any_path() {
     assert_eq!(total, 0, "the control period allocated {total} times");
     assert!(r.lp.pipeline.supervisor().counters().get(safety::Counter::JointInputInvalid) > 0);
 }
+
+/// The lifecycle transitions the control thread carries out (`control::lifecycle`):
+/// deactivate sends the `safety.shutdown` command (gravity by default) and stops the
+/// supervisor; activate starts it over (fresh data → running again with `auto_arm`,
+/// the law restarted); cleanup forgets a setpoint received. None of them allocates.
+#[test]
+fn lifecycle_transitions_allocate_nothing_and_restart_the_supervisor() {
+    let mut r = Rig::new();
+    for _ in 0..30 {
+        assert_eq!(r.period(true, false).1, safety::State::Running);
+    }
+    r.sp_tx.send(control::SetpointRequest::Force { lambda_d: 20.0, ramp_time: 0.5 }).unwrap();
+    r.period(true, false);
+    assert_eq!(r.lp.pipeline.setpoint().lambda_d, 20.0);
+    let (n, c) = allocations(|| r.lp.pipeline.deactivate());
+    assert_eq!(n, 0, "deactivate allocated");
+    assert!(c.publish);
+    assert_eq!(c.source, safety::Source::Shutdown);
+    assert_eq!(r.lp.pipeline.supervisor().state(), safety::State::Stopped);
+    let (n, ()) = allocations(|| r.lp.pipeline.cleanup());
+    assert_eq!(n, 0, "cleanup allocated");
+    assert_eq!(r.lp.pipeline.setpoint().lambda_d, 10.0, "cleanup forgets the setpoint received");
+    let (n, ()) = allocations(|| r.lp.pipeline.activate());
+    assert_eq!(n, 0, "activate allocated");
+    assert_eq!(r.lp.pipeline.supervisor().state(), safety::State::Inactive);
+    let mut total = 0;
+    let mut running = 0;
+    for _ in 0..30 {
+        let (n, st, _) = r.period(true, false);
+        total += n;
+        running += (st == safety::State::Running) as usize;
+    }
+    assert_eq!(total, 0, "periods after re-activation allocated");
+    assert!(running >= 29, "not running again after activate ({running}/30)");
+    assert!(r.lp.pipeline.law().is_started());
+}

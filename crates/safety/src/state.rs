@@ -362,7 +362,21 @@ impl StateMachine {
         }
     }
 
-    /// Final state (shutdown).
+    /// Back to `Inactive` after a stop (lifecycle activate): waits for fresh data again,
+    /// with no pending re-arm and no latched fault; the counters are kept.
+    pub fn restart(&mut self) {
+        self.state = State::Inactive;
+        self.decision = Decision { run_law: false, restart_law: false, state: State::Inactive };
+        self.rearm_pending = false;
+        self.capture = None;
+        self.faulted_now = false;
+        self.law_failures = 0;
+        self.established = false;
+        self.above_since = NONE;
+        self.below_since = NONE;
+    }
+
+    /// Stopped (shutdown, or lifecycle deactivate: then [`StateMachine::restart`]).
     pub fn stop(&mut self) {
         self.counters.bump(Counter::Shutdown);
         self.state = State::Stopped;

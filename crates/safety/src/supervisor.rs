@@ -222,6 +222,13 @@ impl Supervisor {
         }
     }
 
+    /// After [`Supervisor::shutdown`] (lifecycle deactivate), back to `Inactive`: the next
+    /// fresh data arm it as at start (`auto_arm`), and the torque rate limit continues
+    /// from the last command sent (the shutdown command, which the drive still holds).
+    pub fn restart(&mut self) {
+        self.sm.restart();
+    }
+
     /// The final safe command for SIGINT/SIGTERM (`shutdown` in the config): computed
     /// once, clamped to the torque limits (not rate-limited: it is the last command
     /// and stays applied), then the supervisor is `Stopped`. `publish` is false when

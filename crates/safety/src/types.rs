@@ -39,7 +39,7 @@ impl Fault {
 /// | `Running` | the law's torque (limited) | stale data / limit / law failure → `Faulted`; contact loss → `ContactLost` |
 /// | `ContactLost` | Hold at the q where contact was lost (no force action) | contact back for `regain_time_s` → `Running` (`resume: auto`), or a re-arm request; stale/limit → `Faulted` |
 /// | `Faulted(f)` | the reaction of `f` (watchdog: configured; limits, law: Hold) | re-arm request with fresh data within limits → `Running` (never by itself) |
-/// | `Stopped` | the shutdown command | never (process exits) |
+/// | `Stopped` | the shutdown command, once | `restart` (lifecycle activate) → `Inactive`; else never (SIGINT: the process exits) |
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum State {
     Inactive,

@@ -15,7 +15,9 @@
 //! - ros-report (`reporter.rs`): `/hybrid_smc/state`, `/diagnostics`, the log lines of
 //!   the control thread's events;
 //! - ros-rearm (the `~/rearm` service), ros-params (the parameter services, `live.rs`
-//!   hands accepted changes over), ros-spinner.
+//!   hands accepted changes over), ros-lifecycle (the `lifecycle_msgs` services and
+//!   `~/transition_event`, `lifecycle.rs`; the control thread carries the transitions
+//!   out), ros-spinner.
 //!
 //! Configuration: `configure.rs` (command line and the parameter table of crate
 //! `control`). Wrench frame and λ: see `control::pipeline`.
@@ -37,6 +39,7 @@ use crate::rt;
 
 pub mod configure;
 pub mod intake;
+pub mod lifecycle;
 pub mod live;
 pub mod receiver;
 pub mod reporter;
@@ -148,12 +151,15 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
     let diag_pub: Publisher<DiagnosticArray> = publ!(DiagnosticArray, "/diagnostics", "diagnostic_msgs", "DiagnosticArray", qos::RELIABLE10);
     let rearm_server = crate::trigger_service::TriggerServer::new(&ctx, &mut node, &t("~/rearm")).map_err(e)?;
     let param_services = crate::param_service::ParamServices::new(&ctx, &mut node, &fqn(&ra, NODE_NAME), rules).map_err(e)?;
+    let lifecycle_services = lifecycle::LifecycleServices::new(&ctx, &mut node, &fqn(&ra, NODE_NAME), stats.clone()).map_err(e)?;
+    let (life_tx, life_rx) = std::sync::mpsc::sync_channel(QUEUE);
 
     let stop = dds::stop_flag();
     let spinner = dds::spawn_spinner(&mut node, stop.clone()).map_err(e)?;
     // shared with the parameter services' thread (get/set through ros2-client's store)
     let node = Arc::new(node);
     let param_thread = param_services.spawn(node.clone(), stop.clone()).map_err(e)?;
+    let life_thread = lifecycle_services.spawn(life_rx, stop.clone()).map_err(e)?;
 
     let intake = Intake::new(js_sub, wr_sub, names.clone(), &p, stats.clone());
     let (snap_rep_w, snap_rep_r) = handoff::channel(Snapshot::default());
@@ -190,13 +196,25 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
             .spawn(move || reporter::reporter(state_pub, diag_pub, p, n1, stop, stats, snap, ev_rx))
             .map_err(|x| e(x.to_string()))?
     };
-    let ctl = tick::ControlThread { lp, p: p.clone(), cmd_pub, stop: stop.clone(), stats: stats.clone(), intake, snaps: (snap_rep_w, snap_rx_w), rearm: rearm_flag };
+    let ctl = tick::ControlThread {
+        lp,
+        p: p.clone(),
+        cmd_pub,
+        stop: stop.clone(),
+        stats: stats.clone(),
+        intake,
+        snaps: (snap_rep_w, snap_rx_w),
+        rearm: rearm_flag,
+        lifecycle: life_tx,
+        autostart: p.lifecycle_autostart,
+    };
     let ctl_thread = std::thread::Builder::new().name("control".into()).spawn(move || ctl.run()).map_err(|x| e(x.to_string()))?;
     let ctl_result = ctl_thread.join().unwrap_or(Err("control thread panicked".into()));
     stop.store(true, Ordering::SeqCst);
     let _ = rx.join();
     let _ = srv.join();
     let _ = param_thread.join();
+    let _ = life_thread.join();
     let _ = rep.join();
     let _ = spinner.join();
     let tot = stats.lateness.total();

@@ -113,6 +113,7 @@ pub fn reporter(
             let (rss, cpu) = rt::rss_and_cpu();
             let kv = |k: &str, v: String| KeyValue { key: k.into(), value: v };
             let mut values = vec![
+                kv("lifecycle", stats.lifecycle.state().label().to_string()),
                 kv("steps", stats.steps.load(Ordering::Relaxed).to_string()),
                 kv("period_error_p50_us", format!("{:.1}", l.p50_us)),
                 kv("period_error_p99_us", format!("{:.1}", l.p99_us)),

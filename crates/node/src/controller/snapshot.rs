@@ -64,6 +64,8 @@ pub struct Stats {
     pub live_refused: AtomicU64,
     /// Control-thread events that did not fit the queue to the reporter.
     pub events_dropped: AtomicU64,
+    /// The ROS 2 lifecycle state and the pending transition request (`lifecycle.rs`).
+    pub lifecycle: super::lifecycle::LifecycleLink,
 }
 
 impl Default for Stats {
@@ -84,6 +86,7 @@ impl Default for Stats {
             live_applied: AtomicU64::new(0),
             live_refused: AtomicU64::new(0),
             events_dropped: AtomicU64::new(0),
+            lifecycle: super::lifecycle::LifecycleLink::default(),
         }
     }
 }

@@ -9,11 +9,13 @@ use std::sync::mpsc::{Receiver, SyncSender};
 use std::sync::Arc;
 use std::time::Duration;
 
+use control::lifecycle::{LifecycleState, Transition};
 use control::{Event, Input, LiveControl, Output, Pipeline, RearmOutcome, SetpointRequest, Trigger, WrenchSample};
 use ros2_client::Publisher;
 use rustdds::mio1::{Events, Poll};
 
 use super::intake::Intake;
+use super::lifecycle::Record;
 use crate::handoff::{Reader as HandoffReader, Writer as HandoffWriter};
 use super::snapshot::{Snapshot, Stats};
 use crate::msgs::Float64MultiArrayOut;
@@ -93,6 +95,15 @@ impl ControlLoop {
             }
         });
         out
+    }
+
+    /// A re-arm request while the lifecycle is not `active`: refused (the supervisor is
+    /// `stopped` or not started), answered at once.
+    pub fn refuse_rearm(&mut self) {
+        if let Some(w) = self.rearm_out.as_mut() {
+            let state = self.pipeline.supervisor().state();
+            w.write(RearmOutcome { accepted: false, already_running: false, state, refusal: Some(safety::RearmRefusal::NotArmable) });
+        }
     }
 
     /// The snapshot of the pipeline's state (without timing).
@@ -181,12 +192,40 @@ pub struct ControlThread {
     /// The snapshot for the reporter and for the setpoint receiver.
     pub snaps: (HandoffWriter<Snapshot>, HandoffWriter<Snapshot>),
     pub rearm: Arc<AtomicBool>,
+    /// Transitions carried out (for the lifecycle services' events and answers).
+    pub lifecycle: SyncSender<Record>,
+    /// `lifecycle.autostart`: configure and activate at start.
+    pub autostart: bool,
+}
+
+/// Carries out lifecycle transition `t` on the pipeline (`control::lifecycle`): configure
+/// marks the configuration (validated and built at process start) as in use; activate
+/// restarts the supervisor from `inactive`; deactivate (and shutdown from active) sends the
+/// `safety.shutdown` command once — if this node ever commanded the arm — and then
+/// nothing; cleanup forgets the setpoints and the first start; shutdown stops the loop
+/// (the process exits).
+fn carry_out(t: Transition, lp: &mut ControlLoop, cmd_pub: &Publisher<Float64MultiArrayOut>, out: &mut Float64MultiArrayOut, published_any: bool, stop: &AtomicBool) {
+    match t {
+        Transition::Configure | Transition::UnconfiguredShutdown | Transition::InactiveShutdown => {}
+        Transition::Activate => lp.pipeline.activate(),
+        Transition::Cleanup => lp.pipeline.cleanup(),
+        Transition::Deactivate | Transition::ActiveShutdown => {
+            let c = lp.pipeline.deactivate();
+            if c.publish && published_any {
+                out.data.set(c.tau());
+                let _ = cmd_pub.publish(*out);
+            }
+        }
+    }
+    if matches!(t, Transition::UnconfiguredShutdown | Transition::InactiveShutdown | Transition::ActiveShutdown) {
+        stop.store(true, Ordering::SeqCst);
+    }
 }
 
 impl ControlThread {
     /// Runs until `stop`, then sends the shutdown command.
     pub fn run(self) -> Result<(), String> {
-        let ControlThread { mut lp, p, cmd_pub, stop, stats, mut intake, mut snaps, rearm } = self;
+        let ControlThread { mut lp, p, cmd_pub, stop, stats, mut intake, mut snaps, rearm, lifecycle, autostart } = self;
         let _ = stats.scheduling.set(apply_rt(&p)?);
         let n = lp.pipeline.model().n;
         let period_ns = (1e9 / p.rate_hz).round() as i64;
@@ -209,6 +248,17 @@ impl ControlThread {
         let mut last_snap_ns = 0i64;
         let mut k: u64 = 0;
         let mut published_any = false;
+        let mut life = LifecycleState::Unconfigured;
+        let transition = |t: Transition, lp: &mut ControlLoop, out: &mut Float64MultiArrayOut, published_any: bool, life: &mut LifecycleState| {
+            carry_out(t, lp, &cmd_pub, out, published_any, &stop);
+            *life = t.path().2;
+            stats.lifecycle.current.store(life.id(), Ordering::Release);
+            let _ = lifecycle.try_send(Record::Done(t));
+        };
+        if autostart {
+            transition(Transition::Configure, &mut lp, &mut out, false, &mut life);
+            transition(Transition::Activate, &mut lp, &mut out, false, &mut life);
+        }
         while !stop.load(Ordering::Relaxed) {
             // read stage
             let (wake_ns, late_ns) = if lockstep {
@@ -230,13 +280,30 @@ impl ControlThread {
             let (_, w) = intake.wrench;
             let now = rt::now_ns();
             let rq = rearm.swap(false, Ordering::Relaxed);
-            // update
-            let per = lp.period(now, seq, &js, &w, rq);
-            // write stage
-            if per.publish {
-                out.data.set(per.command.tau());
-                let _ = cmd_pub.publish(out);
-                published_any = true;
+            // lifecycle transition requested by `~/change_state` (taken once, carried out here)
+            let req = stats.lifecycle.request.swap(0, Ordering::AcqRel);
+            if req != 0 {
+                match Transition::requested(life, req, "") {
+                    Ok(t) => transition(t, &mut lp, &mut out, published_any, &mut life),
+                    Err(_) => {
+                        let _ = lifecycle.try_send(Record::Refused(req));
+                    }
+                }
+            }
+            // update (only while active: otherwise nothing is published)
+            let active = life == LifecycleState::Active;
+            let mut stepped = false;
+            if active {
+                let per = lp.period(now, seq, &js, &w, rq);
+                stepped = per.stepped;
+                // write stage
+                if per.publish {
+                    out.data.set(per.command.tau());
+                    let _ = cmd_pub.publish(out);
+                    published_any = true;
+                }
+            } else if rq {
+                lp.refuse_rearm();
             }
             let done = rt::now_ns();
             let compute = done - wake_ns.min(now);
@@ -247,14 +314,14 @@ impl ControlThread {
                 stats.phase_locked.store(on, Ordering::Relaxed);
                 stats.phase_error_ns.store(if on { pl.error_ns(ticker.next_deadline()) } else { 0 }, Ordering::Relaxed);
             }
-            if per.stepped {
+            if stepped {
                 stats.compute.record(compute);
                 stats.age.record(done - js.arrival_ns);
                 k += 1;
                 stats.steps.store(k, Ordering::Relaxed);
             }
             // state snapshot: every state_every steps while running, by time otherwise
-            let due = if per.stepped { k.is_multiple_of(state_every) } else { done - last_snap_ns >= state_every_ns };
+            let due = if stepped { k.is_multiple_of(state_every) } else { done - last_snap_ns >= state_every_ns };
             if due && (seq != 0 || done - last_snap_ns >= state_every_ns) {
                 last_snap_ns = done;
                 lp.snapshot(&js, &mut snap);
@@ -265,9 +332,10 @@ impl ControlThread {
                 snaps.1.write(snap);
             }
         }
-        // SIGINT/SIGTERM: the supervisor's final command, then a clean exit
+        // SIGINT/SIGTERM: the supervisor's final command (unless a lifecycle transition
+        // out of `active` sent it already), then a clean exit
         let c = lp.pipeline.shutdown();
-        if c.publish && published_any {
+        if life == LifecycleState::Active && c.publish && published_any {
             out.data.set(c.tau());
             let _ = cmd_pub.publish(out);
             tracing::info!(tau = ?c.tau(), source = ?c.source, "final shutdown command published");
