@@ -370,6 +370,7 @@ impl StateMachine {
         }
     }
 
+<<<<<<< HEAD
     /// Whether the command of this period went out (`ok`) at `now_ns`. A failure is
     /// counted (`command_publish_failures`); failures in every period for
     /// `publish_fail_time` and in at least two periods latch
@@ -396,6 +397,23 @@ impl StateMachine {
     }
 
     /// Final state (shutdown).
+=======
+    /// Back to `Inactive` after a stop (lifecycle activate): waits for fresh data again,
+    /// with no pending re-arm and no latched fault; the counters are kept.
+    pub fn restart(&mut self) {
+        self.state = State::Inactive;
+        self.decision = Decision { run_law: false, restart_law: false, state: State::Inactive };
+        self.rearm_pending = false;
+        self.capture = None;
+        self.faulted_now = false;
+        self.law_failures = 0;
+        self.established = false;
+        self.above_since = NONE;
+        self.below_since = NONE;
+    }
+
+    /// Stopped (shutdown, or lifecycle deactivate: then [`StateMachine::restart`]).
+>>>>>>> lifecycle
     pub fn stop(&mut self) {
         self.counters.bump(Counter::Shutdown);
         self.state = State::Stopped;

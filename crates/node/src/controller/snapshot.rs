@@ -69,6 +69,8 @@ pub struct Stats {
     /// `/hybrid_smc/state` and `/diagnostics` samples their writers did not take.
     pub state_publish_failures: AtomicU64,
     pub diag_publish_failures: AtomicU64,
+    /// The ROS 2 lifecycle state and the pending transition request (`lifecycle.rs`).
+    pub lifecycle: super::lifecycle::LifecycleLink,
 }
 
 impl Default for Stats {
@@ -92,6 +94,7 @@ impl Default for Stats {
             publish_failures: AtomicU64::new(0),
             state_publish_failures: AtomicU64::new(0),
             diag_publish_failures: AtomicU64::new(0),
+            lifecycle: super::lifecycle::LifecycleLink::default(),
         }
     }
 }
