@@ -6,6 +6,7 @@
 # Fast DDS) into a cache directory keyed by the hash of its manifest, build script and
 # requirements, once per machine. HYBRID_SMC_ROS_CACHE overrides the cache root.
 # A build that did not finish leaves no stamp and is resumed next time.
+# HYBRID_SMC_ROS_NO_BUILD=1: fail instead of building (the e2e tests: set-up is tests/setup.sh's job).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -40,6 +41,9 @@ build_extras() {
 if [ -f "$PREFIX/.hybrid-smc-complete" ] && have_fastrtps "$PREFIX"; then
   build_extras
   log "cached build $PREFIX"; echo "$PREFIX/setup.bash"; exit 0
+fi
+if [ "${HYBRID_SMC_ROS_NO_BUILD:-}" = 1 ]; then
+  log "no complete ROS 2 build at $PREFIX (HYBRID_SMC_ROS_NO_BUILD=1: run tests/setup.sh)"; exit 1
 fi
 mkdir -p "$CACHE"
 exec 9>"$CACHE/.lock"

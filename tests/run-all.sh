@@ -9,6 +9,12 @@ export NETNS_RUN="${NETNS_RUN:-$ROOT/../shared/tools/netns-run}"
 start=$(date +%s)
 
 bash tests/setup.sh
+# the real ROS 2 of tests/e2e/ros2_*.sh (found or built by tests/setup.sh)
+HYBRID_SMC_ROS_SETUP=$(cat target/ros2-setup.path)
+export HYBRID_SMC_ROS_SETUP
+# every real-ROS 2 check's result, one TSV line each (docs/ROS2-COMPAT.md is filled from it)
+export HYBRID_SMC_ROS2_RESULTS=${HYBRID_SMC_ROS2_RESULTS:-$ROOT/target/ros2-results.tsv}
+: > "$HYBRID_SMC_ROS2_RESULTS"
 
 echo "== build (release)"
 cargo build --release --workspace --all-targets --locked

@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Installs what the tests need on a fresh machine (idempotent): Debian packages and the
-# Python venv for the DDS test peers.
+# Installs what the tests need on a fresh machine (idempotent): Debian packages, the
+# Python venv for the DDS test peers, and a real ROS 2 Jazzy (tests/ros2-setup.sh: an
+# installed one, else built once per machine into a cache, ~22 min). Writes the path of
+# its setup.bash to target/ros2-setup.path (tests/run-all.sh exports it as
+# HYBRID_SMC_ROS_SETUP for tests/e2e/ros2_*.sh). A ROS 2 that cannot be found or built is
+# a failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need_apt=()
@@ -22,3 +26,10 @@ if [ -f tests/requirements.txt ]; then
     cp tests/requirements.txt .venv/.requirements
   fi
 fi
+
+echo "== ROS 2 (tests/ros2-setup.sh)"
+ros_setup=$(bash tests/ros2-setup.sh)
+[ -f "$ros_setup" ] || { echo "setup: tests/ros2-setup.sh gave no setup.bash ($ros_setup)" >&2; exit 1; }
+mkdir -p target
+echo "$ros_setup" > target/ros2-setup.path
+echo "   $ros_setup"
