@@ -370,7 +370,6 @@ impl StateMachine {
         }
     }
 
-<<<<<<< HEAD
     /// Whether the command of this period went out (`ok`) at `now_ns`. A failure is
     /// counted (`command_publish_failures`); failures in every period for
     /// `publish_fail_time` and in at least two periods latch
@@ -396,8 +395,6 @@ impl StateMachine {
         }
     }
 
-    /// Final state (shutdown).
-=======
     /// Back to `Inactive` after a stop (lifecycle activate): waits for fresh data again,
     /// with no pending re-arm and no latched fault; the counters are kept.
     pub fn restart(&mut self) {
@@ -413,7 +410,6 @@ impl StateMachine {
     }
 
     /// Stopped (shutdown, or lifecycle deactivate: then [`StateMachine::restart`]).
->>>>>>> lifecycle
     pub fn stop(&mut self) {
         self.counters.bump(Counter::Shutdown);
         self.state = State::Stopped;

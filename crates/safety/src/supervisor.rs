@@ -222,7 +222,6 @@ impl Supervisor {
         }
     }
 
-<<<<<<< HEAD
     /// Tells the supervisor whether the command it returned this period went out
     /// (`ok`; the writer refused it or blocked past its time otherwise), at `now_ns`.
     /// See [`StateMachine::publish_result`]: a long enough run of failures latches
@@ -232,13 +231,13 @@ impl Supervisor {
         let f = self.sm.publish_result(ok, now_ns);
         self.apply_transition();
         f
-=======
+    }
+
     /// After [`Supervisor::shutdown`] (lifecycle deactivate), back to `Inactive`: the next
     /// fresh data arm it as at start (`auto_arm`), and the torque rate limit continues
     /// from the last command sent (the shutdown command, which the drive still holds).
     pub fn restart(&mut self) {
         self.sm.restart();
->>>>>>> lifecycle
     }
 
     /// The final safe command for SIGINT/SIGTERM (`shutdown` in the config): computed
