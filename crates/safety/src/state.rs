@@ -407,6 +407,8 @@ impl StateMachine {
         self.established = false;
         self.above_since = NONE;
         self.below_since = NONE;
+        self.publish_fail_since = NONE;
+        self.publish_fail_run = 0;
     }
 
     /// Stopped (shutdown, or lifecycle deactivate: then [`StateMachine::restart`]).

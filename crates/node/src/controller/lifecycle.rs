@@ -1,6 +1,7 @@
 //! The controller's ROS 2 lifecycle interface, as rclcpp_lifecycle serves it: the
 //! `lifecycle_msgs` services `~/change_state`, `~/get_state`, `~/get_available_states`,
-//! `~/get_available_transitions`, `~/get_transition_graph` (both request layouts,
+//! `~/get_available_transitions`, `~/get_transition_graph` (type GetAvailableTransitions,
+//! as rclcpp; both request layouts,
 //! [`DualServer`]) and the `~/transition_event` topic, so `ros2 lifecycle
 //! nodes/get/list/set` work. The state machine is `control::lifecycle`; the control
 //! thread owns the state and carries out each transition within one period
@@ -63,8 +64,8 @@ pub struct ChangeStateRequest {
 pub struct ChangeStateResponse {
     pub success: bool,
 }
-/// The request of `GetState`, `GetAvailableStates`, `GetAvailableTransitions`,
-/// `GetTransitionGraph` (no fields: CDR's one placeholder byte).
+/// The request of `GetState`, `GetAvailableStates`, `GetAvailableTransitions` (no fields:
+/// CDR's one placeholder byte).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EmptyRequest {
     pub structure_needs_at_least_one_member: u8,
@@ -79,7 +80,7 @@ pub struct GetStateResponse {
 pub struct GetAvailableStatesResponse {
     pub available_states: Vec<StateMsg>,
 }
-/// `lifecycle_msgs/srv/GetAvailableTransitions` and `GetTransitionGraph` response.
+/// `lifecycle_msgs/srv/GetAvailableTransitions` response (also `~/get_transition_graph`'s).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct TransitionsResponse {
     pub available_transitions: Vec<TransitionDescription>,
@@ -195,7 +196,9 @@ impl LifecycleServices {
             get: DualServer::new(ctx, node, &svc("get_state"), &ty("GetState"))?,
             states: DualServer::new(ctx, node, &svc("get_available_states"), &ty("GetAvailableStates"))?,
             transitions: DualServer::new(ctx, node, &svc("get_available_transitions"), &ty("GetAvailableTransitions"))?,
-            graph: DualServer::new(ctx, node, &svc("get_transition_graph"), &ty("GetTransitionGraph"))?,
+            // rclcpp serves the graph with the GetAvailableTransitions type (there is no
+            // GetTransitionGraph in lifecycle_msgs)
+            graph: DualServer::new(ctx, node, &svc("get_transition_graph"), &ty("GetAvailableTransitions"))?,
             events,
             stats,
         })
