@@ -5,6 +5,12 @@
 //! warns once per endpoint. `/clock` has one type, rosgraph_msgs/msg/Clock: upstream
 //! ros2-client subscribed it as builtin_interfaces/msg/Time in every node.
 //!
+//! Their logs reach `/rosout` (rcl_interfaces/msg/Log) at their severity, named after
+//! the node, through rcl's rosout QoS (a transient-local reader started before them
+//! gets them). A force setpoint from a best-effort writer (`ros2 topic pub
+//! --qos-reliability best_effort`) reaches the controller: out of limits, it is refused
+//! with a WARN on /rosout.
+//!
 //! Starts both programs and watches their discovery data from a plain RustDDS
 //! participant. It opens DDS participants, so it re-runs itself inside
 //! ../shared/tools/netns-run (or $NETNS_RUN) unless it already is inside one.
@@ -15,7 +21,31 @@ use std::{
     time::{Duration, Instant},
 };
 
-use rustdds::{DomainParticipant, DomainParticipantStatusEvent, StatusEvented};
+use rustdds::{
+    no_key::{DataReader, DataWriter},
+    policy::{Durability, History, Reliability},
+    CDRDeserializerAdapter, CDRSerializerAdapter, DomainParticipant, DomainParticipantStatusEvent, QosPolicyBuilder, RTPSEntity, StatusEvented, TopicKind,
+};
+use serde::{Deserialize, Serialize};
+
+#[derive(Serialize)]
+struct Float64 {
+    data: f64,
+}
+
+/// rcl_interfaces/msg/Log as it is on the wire.
+#[derive(Debug, Deserialize)]
+#[allow(dead_code)]
+struct Log {
+    sec: i32,
+    nanosec: u32,
+    level: u8,
+    name: String,
+    msg: String,
+    file: String,
+    function: String,
+    line: u32,
+}
 
 const TEST: &str = "every_endpoint_announces_its_type_hash_and_clock_has_one_type";
 
@@ -80,7 +110,7 @@ fn start(args: &[&str]) -> Kill {
         Command::new(env!("CARGO_BIN_EXE_hybrid-smc"))
             .current_dir(root)
             .args(args)
-            .env("RUST_LOG", "warn")
+            .env("RUST_LOG", "info")
             .stdout(Stdio::null())
             .spawn()
             .expect("start hybrid-smc"),
@@ -90,6 +120,22 @@ fn start(args: &[&str]) -> Kill {
 fn exercise() {
     let observer = DomainParticipant::new(0).expect("observer participant");
     let status = observer.status_listener();
+    let rosout_qos = QosPolicyBuilder::new()
+        .reliability(Reliability::Reliable { max_blocking_time: rustdds::Duration::from_millis(100) })
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1000 })
+        .build();
+    let rosout_topic = observer
+        .create_topic("rt/rosout".into(), "rcl_interfaces::msg::dds_::Log_".into(), &rosout_qos, TopicKind::NoKey)
+        .expect("rosout topic");
+    let mut rosout: DataReader<Log, CDRDeserializerAdapter<Log>> =
+        observer.create_subscriber(&rosout_qos).unwrap().create_datareader_no_key(&rosout_topic, None).expect("rosout reader");
+    let be = QosPolicyBuilder::new().reliability(Reliability::BestEffort).history(History::KeepLast { depth: 1 }).build();
+    let sp_topic = observer
+        .create_topic("rt/hybrid_smc/force_setpoint".into(), "std_msgs::msg::dds_::Float64_".into(), &be, TopicKind::NoKey)
+        .expect("setpoint topic");
+    let sp: DataWriter<Float64, CDRSerializerAdapter<Float64>> =
+        observer.create_publisher(&be).unwrap().create_datawriter_no_key(&sp_topic, None).expect("best-effort setpoint writer");
     let _sim = start(&["sim", "--ros-args", "--params-file", "config/sim.yaml"]);
     std::thread::sleep(Duration::from_millis(500));
     let _ctl = start(&["controller", "--ros-args", "--params-file", "config/controller.yaml"]);
@@ -100,6 +146,9 @@ fn exercise() {
     let mut last_new = Instant::now();
     while t0.elapsed() < Duration::from_secs(20) && (seen.len() < 40 || last_new.elapsed() < Duration::from_secs(2)) {
         match status.try_recv_status() {
+            // (the observer's own endpoints are none of the nodes')
+            Some(DomainParticipantStatusEvent::ReaderDetected { reader: e }) if e.guid.prefix == observer.guid().prefix => {}
+            Some(DomainParticipantStatusEvent::WriterDetected { writer: e }) if e.guid.prefix == observer.guid().prefix => {}
             Some(DomainParticipantStatusEvent::ReaderDetected { reader: e }) => {
                 seen.insert(format!("{:?}", e.guid), (true, e.topic_name, e.type_name, e.user_data));
                 last_new = Instant::now();
@@ -137,4 +186,26 @@ fn exercise() {
     assert!(topics.iter().any(|t| t.starts_with("rq/") && t.ends_with("rearmRequest")), "no rearm service seen");
     assert!(seen.values().filter(|v| v.1 == "rt/clock").count() >= 3, "sim's writer and both nodes' readers of /clock");
     assert!(bad.is_empty(), "{} of {} endpoints wrong:\n{}", bad.len(), seen.len(), bad.join("\n"));
+
+    // /rosout: both nodes' INFO start lines, and the controller's WARN refusing a force
+    // setpoint out of limits sent by a best-effort writer
+    let mut logs = Vec::new();
+    let t1 = Instant::now();
+    while t1.elapsed() < Duration::from_secs(8) {
+        let _ = sp.write(Float64 { data: 1e6 }, None);
+        while let Ok(Some(l)) = rosout.take_next_sample() {
+            logs.push(l.into_value());
+        }
+        let info = logs.iter().any(|l| l.name == "hybrid_smc_controller" && l.level == 20 && l.msg.starts_with("controller configured"));
+        let sim = logs.iter().any(|l| l.name == "constrained_arm_sim" && l.level == 20 && l.msg.starts_with("simulator started"));
+        let warn = logs
+            .iter()
+            .any(|l| l.name == "hybrid_smc_controller" && l.level == 30 && l.msg.contains("setpoint_out_of_limits"));
+        if info && sim && warn {
+            println!("/rosout: {} logs, e.g. {:?}", logs.len(), logs[0]);
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    panic!("/rosout lacks the expected logs; got {logs:?}");
 }

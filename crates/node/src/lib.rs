@@ -6,6 +6,7 @@ pub mod dds;
 pub mod msgs;
 pub mod qos;
 pub mod ros_cli;
+pub mod rosout;
 pub mod rt;
 pub mod sim_node;
 pub mod dual_service;
@@ -18,7 +19,7 @@ pub use controller::controller_main;
 pub use ros_cli::{call_main, param_main, CallArgs, ParamArgs};
 pub use sim_node::sim_main;
 
-/// tracing to stderr, `RUST_LOG` or info.
+/// tracing to stderr and (after `rosout::start`) /rosout, `RUST_LOG` or info.
 /// RustDDS / ros2-client chatter (size warnings, spurious shutdown errors, the upstream
 /// /clock type clash) is silenced unless `RUST_LOG` names them.
 pub fn init_logging() {
@@ -28,8 +29,12 @@ pub fn init_logging() {
         Ok(f) if !f.is_empty() => format!("{f},{QUIET}"),
         _ => format!("info,{QUIET}"),
     };
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::new(filter))
-        .with_writer(std::io::stderr)
+    use tracing_subscriber::layer::SubscriberExt as _;
+    use tracing_subscriber::util::SubscriberInitExt as _;
+    // stderr, and /rosout once a node starts it (rosout::start)
+    let _ = tracing_subscriber::registry()
+        .with(tracing_subscriber::EnvFilter::new(filter))
+        .with(tracing_subscriber::fmt::layer().with_writer(std::io::stderr))
+        .with(rosout::RosoutLayer)
         .try_init();
 }

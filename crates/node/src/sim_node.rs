@@ -340,6 +340,7 @@ fn run(ra: RosArgs, vals: Values, plant: Plant) -> Result<(), String> {
     let reset_server = TriggerServer::new(&ctx, &mut node, &t("~/reset"))?;
     let param_services = crate::param_service::ParamServices::new(&ctx, &mut node, &crate::controller::fqn(&ra, NODE_NAME), rules)?;
 
+    let rosout = crate::rosout::start(node.logging_handle(), &crate::controller::fqn(&ra, NODE_NAME))?;
     let stop = dds::stop_flag();
     let spinner = dds::spawn_spinner(&mut node, stop.clone())?;
     // shared with the parameter services' thread (get/set through ros2-client's store)
@@ -494,6 +495,7 @@ fn run(ra: RosArgs, vals: Values, plant: Plant) -> Result<(), String> {
     let _ = srv.join();
     let _ = param_thread.join();
     let _ = spinner.join();
+    drop(rosout); // its writer before the node
     if let Ok(path) = std::env::var("HYBRID_SMC_SIM_BENCH_REPORT") {
         let r = rtt.total();
         let (ct, ch) = (cmds.transit.total(), cmds.handoff.total());

@@ -137,11 +137,11 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
     let js_sub = sub!(msgs::JointState, "joint_states", "sensor_msgs", "JointState", qos::SENSOR_READER);
     let wr_sub = sub!(msgs::WrenchStamped, "wrench", "geometry_msgs", "WrenchStamped", qos::SENSOR_READER);
     let io = receiver::Io {
-        sp_force: sub!(msgs::Float64, "hybrid_smc/force_setpoint", "std_msgs", "Float64", qos::RELIABLE10),
-        sp_pos: sub!(msgs::PointStamped, "hybrid_smc/position_setpoint", "geometry_msgs", "PointStamped", qos::RELIABLE10),
-        sp_joint: sub!(msgs::Float64MultiArray, "hybrid_smc/joint_setpoint", "std_msgs", "Float64MultiArray", qos::RELIABLE10),
-        sp_hyb: sub!(msgs::HybridSetpoint, "hybrid_smc/setpoint", "hybrid_smc_msgs", "HybridSetpoint", qos::RELIABLE10),
-        rearm: sub!(msgs::Empty, "hybrid_smc/rearm", "std_msgs", "Empty", qos::RELIABLE10),
+        sp_force: sub!(msgs::Float64, "hybrid_smc/force_setpoint", "std_msgs", "Float64", qos::SETPOINT_READER),
+        sp_pos: sub!(msgs::PointStamped, "hybrid_smc/position_setpoint", "geometry_msgs", "PointStamped", qos::SETPOINT_READER),
+        sp_joint: sub!(msgs::Float64MultiArray, "hybrid_smc/joint_setpoint", "std_msgs", "Float64MultiArray", qos::SETPOINT_READER),
+        sp_hyb: sub!(msgs::HybridSetpoint, "hybrid_smc/setpoint", "hybrid_smc_msgs", "HybridSetpoint", qos::SETPOINT_READER),
+        rearm: sub!(msgs::Empty, "hybrid_smc/rearm", "std_msgs", "Empty", qos::SETPOINT_READER),
     };
     let cmd_pub: Publisher<Float64MultiArrayOut> = publ!(Float64MultiArrayOut, "effort_controller/commands", "std_msgs", "Float64MultiArray", qos::RELIABLE10);
     let state_pub: Publisher<ControllerState> = publ!(ControllerState, "hybrid_smc/state", "hybrid_smc_msgs", "ControllerState", qos::RELIABLE10);
@@ -149,6 +149,8 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
     let rearm_server = crate::trigger_service::TriggerServer::new(&ctx, &mut node, &t("~/rearm")).map_err(e)?;
     let param_services = crate::param_service::ParamServices::new(&ctx, &mut node, &fqn(&ra, NODE_NAME), rules).map_err(e)?;
 
+    // logs on /rosout from here on (rosout thread; never from the control thread)
+    let rosout = crate::rosout::start(node.logging_handle(), &fqn(&ra, NODE_NAME)).map_err(e)?;
     let stop = dds::stop_flag();
     let spinner = dds::spawn_spinner(&mut node, stop.clone()).map_err(e)?;
     // shared with the parameter services' thread (get/set through ros2-client's store)
@@ -206,6 +208,7 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
         lateness_p50_us = tot.p50_us, lateness_p99_us = tot.p99_us, rejected = stats.counters.total(),
         "controller stopped"
     );
+    drop(rosout); // its writer before the node
     if let Ok(path) = std::env::var("HYBRID_SMC_BENCH_REPORT") {
         write_bench_report(&path, &stats);
     }

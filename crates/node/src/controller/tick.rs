@@ -187,6 +187,9 @@ impl ControlThread {
     /// Runs until `stop`, then sends the shutdown command.
     pub fn run(self) -> Result<(), String> {
         let ControlThread { mut lp, p, cmd_pub, stop, stats, mut intake, mut snaps, rearm } = self;
+        // this thread's (rate-limited) warnings go to stderr only: /rosout's queue is fed
+        // by formatting, which allocates
+        crate::rosout::exclude_this_thread();
         let _ = stats.scheduling.set(apply_rt(&p)?);
         let n = lp.pipeline.model().n;
         let period_ns = (1e9 / p.rate_hz).round() as i64;
