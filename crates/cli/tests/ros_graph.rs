@@ -26,6 +26,8 @@ use rustdds::{
     policy::{Durability, History, Reliability},
     CDRDeserializerAdapter, CDRSerializerAdapter, DomainParticipant, DomainParticipantStatusEvent, QosPolicyBuilder, RTPSEntity, StatusEvented, TopicKind,
 };
+use ros2_client::entities_info::{decode_participant_entities_info, DiscoveryLayout};
+use rustdds::RepresentationIdentifier;
 use serde::{Deserialize, Serialize};
 
 #[derive(Serialize)]
@@ -51,8 +53,22 @@ const TEST: &str = "every_endpoint_announces_its_type_hash_and_clock_has_one_typ
 
 #[test]
 fn every_endpoint_announces_its_type_hash_and_clock_has_one_type() {
+    in_netns(TEST, exercise);
+}
+
+/// `ros_discovery_info` is published in Jazzy's Gid layout by default and in Humble's
+/// with `HYBRID_SMC_ROS_DISTRO=humble` (vendor/ros2-client/HYBRID_SMC_PATCH.md).
+#[test]
+fn ros_discovery_info_follows_the_configured_layout() {
+    in_netns("ros_discovery_info_follows_the_configured_layout", || {
+        discovery_layout(None, DiscoveryLayout::Jazzy);
+        discovery_layout(Some("humble"), DiscoveryLayout::Humble);
+    });
+}
+
+fn in_netns(test: &str, body: fn()) {
     if std::env::var("NETNS_RUN_INSIDE").as_deref() == Ok("1") {
-        exercise();
+        body();
         return;
     }
     let netns = std::env::var("NETNS_RUN")
@@ -61,7 +77,7 @@ fn every_endpoint_announces_its_type_hash_and_clock_has_one_type() {
     let out = Command::new("timeout")
         .args(["120", &netns])
         .arg(std::env::current_exe().unwrap())
-        .args([TEST, "--exact", "--nocapture", "--test-threads=1"])
+        .args([test, "--exact", "--nocapture", "--test-threads=1"])
         .output()
         .expect("run the test under netns-run");
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
@@ -102,6 +118,69 @@ impl Drop for Kill {
         let _ = self.0.kill();
         let _ = self.0.wait();
     }
+}
+
+/// The raw CDR payload of a sample.
+struct Raw;
+#[derive(Clone)]
+struct RawDecoder;
+impl rustdds::no_key::DeserializerAdapter<(Vec<u8>, RepresentationIdentifier)> for Raw {
+    type Error = std::io::Error;
+    type Decoded = (Vec<u8>, RepresentationIdentifier);
+    fn supported_encodings() -> &'static [RepresentationIdentifier] {
+        &[RepresentationIdentifier::CDR_LE, RepresentationIdentifier::CDR_BE]
+    }
+    fn transform_decoded(d: Self::Decoded) -> Self::Decoded {
+        d
+    }
+}
+impl rustdds::no_key::DefaultDecoder<(Vec<u8>, RepresentationIdentifier)> for Raw {
+    type Decoder = RawDecoder;
+    const DECODER: RawDecoder = RawDecoder;
+}
+impl<'de> rustdds::no_key::Decode<'de, (Vec<u8>, RepresentationIdentifier)> for RawDecoder {
+    type Error = std::io::Error;
+    fn decode_bytes(self, b: &'de [u8], e: RepresentationIdentifier) -> Result<(Vec<u8>, RepresentationIdentifier), std::io::Error> {
+        Ok((b.to_vec(), e))
+    }
+}
+
+fn discovery_layout(distro: Option<&str>, want: DiscoveryLayout) {
+    let observer = DomainParticipant::new(0).expect("observer participant");
+    let qos = QosPolicyBuilder::new()
+        .reliability(Reliability::Reliable { max_blocking_time: rustdds::Duration::from_millis(100) })
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1 })
+        .build();
+    let topic = observer
+        .create_topic("ros_discovery_info".into(), "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_".into(), &qos, TopicKind::NoKey)
+        .unwrap();
+    let r: rustdds::no_key::SimpleDataReader<(Vec<u8>, RepresentationIdentifier), Raw> =
+        observer.create_subscriber(&qos).unwrap().create_simple_datareader_no_key(&topic, None).unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hybrid-smc"));
+    cmd.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .args(["controller", "--ros-args", "--params-file", "config/controller.yaml"])
+        .env("RUST_LOG", "warn")
+        .env_remove("ROS_DISTRO")
+        .stdout(Stdio::null());
+    if let Some(d) = distro {
+        cmd.env("HYBRID_SMC_ROS_DISTRO", d);
+    }
+    let _ctl = Kill(cmd.spawn().expect("start the controller"));
+    let t0 = Instant::now();
+    while t0.elapsed() < Duration::from_secs(10) {
+        while let Ok(Some(s)) = r.try_take_one() {
+            let (bytes, enc) = s.into_value();
+            let (pei, layout) = decode_participant_entities_info(&bytes, enc, DiscoveryLayout::Jazzy).expect("a sample in a known layout");
+            if pei.nodes().iter().any(|n| n.name() == "hybrid_smc_controller") {
+                assert_eq!(layout, want, "HYBRID_SMC_ROS_DISTRO={distro:?}");
+                println!("ros_discovery_info with HYBRID_SMC_ROS_DISTRO={distro:?}: {layout:?}, {} octets", bytes.len());
+                return;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    panic!("no ros_discovery_info naming hybrid_smc_controller (HYBRID_SMC_ROS_DISTRO={distro:?})");
 }
 
 fn start(args: &[&str]) -> Kill {

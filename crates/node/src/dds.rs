@@ -3,7 +3,7 @@
 use std::sync::{Arc, Condvar, Mutex, OnceLock};
 use std::time::Duration;
 
-use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
+use ros2_client::{entities_info::DiscoveryLayout, Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile};
 
 use crate::params::RosArgs;
 
@@ -26,11 +26,22 @@ pub fn type_hash(dds_type: &str) -> Option<String> {
     REGISTRY.get_or_init(|| typehash::Registry::standard().ok()).as_ref()?.hash_for_dds_type(dds_type)
 }
 
-/// The DDS context every process of this project opens: `ROS_DOMAIN_ID`, and every
-/// endpoint announcing its type hash in USER_DATA as ROS 2 Jazzy's rmw do (REP 2016).
+/// The Gid layout of the `ros_discovery_info` the nodes publish: Humble's (24 octets)
+/// if `HYBRID_SMC_ROS_DISTRO` — or, when that is unset, `ROS_DISTRO` — is `humble`
+/// (or `galactic`, `foxy`), Jazzy's (16) otherwise. Humble and Jazzy peers cannot
+/// read each other's; the nodes read both.
+pub fn discovery_layout() -> DiscoveryLayout {
+    let distro = std::env::var("HYBRID_SMC_ROS_DISTRO").or_else(|_| std::env::var("ROS_DISTRO")).unwrap_or_default();
+    DiscoveryLayout::for_distro(&distro)
+}
+
+/// The DDS context every process of this project opens: `ROS_DOMAIN_ID`, every
+/// endpoint announcing its type hash in USER_DATA as ROS 2 Jazzy's rmw do (REP 2016),
+/// `ros_discovery_info` in the layout of [`discovery_layout`].
 pub fn open_context() -> Result<Context, String> {
     let dom = domain_id()?;
-    Context::with_options(ContextOptions::new().domain_id(dom).type_hashes(Arc::new(type_hash))).map_err(|e| format!("DDS: {e:?}"))
+    let opts = ContextOptions::new().domain_id(dom).type_hashes(Arc::new(type_hash)).discovery_layout(discovery_layout());
+    Context::with_options(opts).map_err(|e| format!("DDS: {e:?}"))
 }
 
 /// Opens the DDS participant and the ROS node.
