@@ -131,6 +131,8 @@ pub fn reporter(
                 kv("params.live_applied", stats.live_applied.load(Ordering::Relaxed).to_string()),
                 kv("params.live_refused", stats.live_refused.load(Ordering::Relaxed).to_string()),
                 kv("events_dropped", stats.events_dropped.load(Ordering::Relaxed).to_string()),
+                // logs the /rosout queue was too full to take (crate::rosout)
+                kv("rosout_dropped", crate::rosout::dropped().to_string()),
                 kv("rss_mb", format!("{rss:.1}")),
                 kv("cpu_time_s", format!("{cpu:.2}")),
             ];
