@@ -22,7 +22,9 @@
 //!    backstop: `limits.force_rate_max`, `limits.speed_max`);
 //! 6. the law steps once per new joint sample (a timer faster than the sensor publishes
 //!    nothing new: the drive's zero-order hold keeps the last command);
-//! 7. the supervisor's `finish` limits the torque (or substitutes its reaction).
+//! 7. the supervisor's `finish` limits the torque (or substitutes its reaction);
+//! 8. after the write stage, [`Pipeline::published`] says whether the torque went out
+//!    (a run of failures latches `command_publish_failed`).
 //!
 //! Allocation-free, panic-free on any input, no logging, no formatting: what happened
 //! is in the returned [`Output`] and the [`EventLog`].
@@ -255,12 +257,53 @@ impl Pipeline {
         Output { publish: command.publish, stepped, decision: d, command }
     }
 
+    /// The write stage's result for the command of this period: `ok` = the writer took
+    /// it. A failure is an [`Event::PublishFailed`] and counted; failures in every period
+    /// for `watchdog.publish_fail_time` (at least two) latch the fault
+    /// `command_publish_failed` (the supervisor holds from the next period on).
+    pub fn published(&mut self, ok: bool, now_ns: i64) {
+        if !ok {
+            self.events.push(Event::PublishFailed);
+        }
+        self.sup.publish_result(ok, now_ns);
+        self.note_state();
+    }
+
     /// The final command for SIGINT/SIGTERM (`safety.shutdown`); the supervisor is
     /// `stopped` after it.
     pub fn shutdown(&mut self) -> Command {
         let c = *self.sup.shutdown(&self.model.arm, &mut self.data);
         self.note_state();
         c
+    }
+
+    /// Lifecycle deactivate (active → inactive, `crate::lifecycle`): the same final
+    /// command as [`Pipeline::shutdown`] (`safety.shutdown`, sent once), then nothing
+    /// until [`Pipeline::activate`].
+    pub fn deactivate(&mut self) -> Command {
+        self.shutdown()
+    }
+
+    /// Lifecycle activate (inactive → active): the supervisor starts over from
+    /// `inactive` (fresh data, then `auto_arm` or a re-arm), and the law restarts from
+    /// the measurement when it runs again; the setpoint in force is kept.
+    pub fn activate(&mut self) {
+        self.sup.restart();
+        self.note_state();
+    }
+
+    /// Lifecycle cleanup (inactive → unconfigured): forgets the run-time state — the
+    /// setpoints received (back to the configured ones), the first start (the next
+    /// start takes its target from the arm again) — as after [`Pipeline::new`].
+    pub fn cleanup(&mut self) {
+        self.sp = Setpoint::joint(self.model.sp_force, &[], self.model.sp_ramp);
+        self.pitch = self.model.sp_pitch;
+        self.started_once = false;
+        self.sp_changed = false;
+        self.target_from_start = true;
+        self.fresh_target = false;
+        self.have_tau = false;
+        self.last_step_seq = 0;
     }
 
     fn note_state(&mut self) {

@@ -16,6 +16,10 @@ pub enum Fault {
     VelocityLimit { joint: u8 },
     /// `law_failures_to_fault` consecutive periods without a usable law torque.
     LawFailure,
+    /// The torque command could not be sent (the writer refused or timed out) in every
+    /// period for `watchdog.publish_fail_time` (at least two periods): the drive is not
+    /// getting what the controller computes.
+    CommandPublishFailed,
 }
 
 impl Fault {
@@ -26,6 +30,7 @@ impl Fault {
             Fault::PositionLimit { .. } => "joint_position_limit",
             Fault::VelocityLimit { .. } => "joint_velocity_limit",
             Fault::LawFailure => "law_failure",
+            Fault::CommandPublishFailed => "command_publish_failed",
         }
     }
 }
@@ -39,7 +44,7 @@ impl Fault {
 /// | `Running` | the law's torque (limited) | stale data / limit / law failure → `Faulted`; contact loss → `ContactLost` |
 /// | `ContactLost` | Hold at the q where contact was lost (no force action) | contact back for `regain_time_s` → `Running` (`resume: auto`), or a re-arm request; stale/limit → `Faulted` |
 /// | `Faulted(f)` | the reaction of `f` (watchdog: configured; limits, law: Hold) | re-arm request with fresh data within limits → `Running` (never by itself) |
-/// | `Stopped` | the shutdown command | never (process exits) |
+/// | `Stopped` | the shutdown command, once | `restart` (lifecycle activate) → `Inactive`; else never (SIGINT: the process exits) |
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum State {
     Inactive,
