@@ -89,6 +89,10 @@ const STANDARD: &[(&str, &str, &str, &str)] = embedded![
     "rcl_interfaces" "srv" "SetParameters", "rcl_interfaces" "srv" "SetParametersAtomically",
     "rmw_dds_common" "msg" "Gid", "rmw_dds_common" "msg" "NodeEntitiesInfo",
     "rmw_dds_common" "msg" "ParticipantEntitiesInfo",
+    "lifecycle_msgs" "msg" "State", "lifecycle_msgs" "msg" "Transition",
+    "lifecycle_msgs" "msg" "TransitionDescription", "lifecycle_msgs" "msg" "TransitionEvent",
+    "lifecycle_msgs" "srv" "ChangeState", "lifecycle_msgs" "srv" "GetState",
+    "lifecycle_msgs" "srv" "GetAvailableStates", "lifecycle_msgs" "srv" "GetAvailableTransitions",
 ];
 
 /// This repository's interface package (msg/).

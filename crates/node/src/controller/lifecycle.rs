@@ -195,7 +195,9 @@ impl LifecycleServices {
             get: DualServer::new(ctx, node, &svc("get_state"), &ty("GetState"))?,
             states: DualServer::new(ctx, node, &svc("get_available_states"), &ty("GetAvailableStates"))?,
             transitions: DualServer::new(ctx, node, &svc("get_available_transitions"), &ty("GetAvailableTransitions"))?,
-            graph: DualServer::new(ctx, node, &svc("get_transition_graph"), &ty("GetTransitionGraph"))?,
+            // rcl_lifecycle / rclpy serve ~/get_transition_graph with GetAvailableTransitions
+            // (lifecycle_msgs has no GetTransitionGraph; same empty request and response)
+            graph: DualServer::new(ctx, node, &svc("get_transition_graph"), &ty("GetAvailableTransitions"))?,
             events,
             stats,
         })
