@@ -148,6 +148,8 @@ pub fn reporter(
                 kv("command_publish_failures", stats.publish_failures.load(Ordering::Relaxed).to_string()),
                 kv("state_publish_failures", stats.state_publish_failures.load(Ordering::Relaxed).to_string()),
                 kv("diagnostics_publish_failures", stats.diag_publish_failures.load(Ordering::Relaxed).to_string()),
+                // logs the /rosout queue was too full to take (crate::rosout)
+                kv("rosout_dropped", crate::rosout::dropped().to_string()),
                 kv("rss_mb", format!("{rss:.1}")),
                 kv("cpu_time_s", format!("{cpu:.2}")),
             ];
