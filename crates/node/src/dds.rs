@@ -30,6 +30,39 @@ pub fn open_node(args: &RosArgs, default_name: &str, opts: NodeOptions) -> Resul
     Ok((ctx, node))
 }
 
+/// Longest name / frame id the input size limits allow for (bytes).
+const NAME_MAX: usize = 256;
+/// Largest accepted serialized samples per input (issue 11): RustDDS refuses larger ones
+/// before decoding or allocating (`rustdds::set_max_sample_size`), counted per topic
+/// (`/diagnostics` `rejected.<topic>_oversize`). Twice the CDR size of the largest valid
+/// message: a JointState of `MAX_JOINTS` joints (header, names, position, velocity,
+/// effort) with names and frame id of `NAME_MAX` bytes is ≈ 2.6 kB (limit 5.1 kB).
+pub const JOINT_STATE_MAX_BYTES: usize =
+    2 * (4 + 8 + 4 + NAME_MAX + 4 + crate::msgs::MAX_JOINTS * (4 + NAME_MAX) + 3 * (8 + 8 * crate::msgs::MAX_JOINTS));
+/// WrenchStamped: header + 6 doubles.
+pub const WRENCH_MAX_BYTES: usize = 2 * (4 + 8 + 4 + NAME_MAX + 8 + 6 * 8);
+/// Setpoints, re-arm, commands: Float64, PointStamped, HybridSetpoint, Empty,
+/// Float64MultiArray of ≤ MAX_JOINTS values (with a layout of a few labelled dims).
+pub const SMALL_MAX_BYTES: usize = 4096;
+
+fn limited() -> &'static Mutex<Vec<(String, String)>> {
+    static L: std::sync::OnceLock<Mutex<Vec<(String, String)>>> = std::sync::OnceLock::new();
+    L.get_or_init(Default::default)
+}
+
+/// Limits the serialized size of the samples a subscription of the resolved topic
+/// `full` accepts (call before creating it). `key` names the counter.
+pub fn limit_sample_size(full: &str, key: &str, max_bytes: usize) {
+    let dds = format!("rt/{}", full.trim_start_matches('/'));
+    rustdds::set_max_sample_size(&dds, max_bytes);
+    limited().lock().unwrap_or_else(|e| e.into_inner()).push((format!("{key}_oversize"), dds));
+}
+
+/// `(counter key, refused samples)` of every limited input.
+pub fn oversize_refused() -> Vec<(String, u64)> {
+    limited().lock().unwrap_or_else(|e| e.into_inner()).iter().map(|(k, t)| (k.clone(), rustdds::refused_samples(t))).collect()
+}
+
 /// Splits an absolute resolved topic name into a ros2-client `Name`.
 pub fn topic_name(full: &str) -> Result<Name, String> {
     let (ns, base) = match full.rfind('/') {

@@ -324,6 +324,7 @@ fn run(ra: RosArgs, vals: Values, plant: Plant) -> Result<(), String> {
     let (ctx, mut node) = dds::open_node(&ra, NODE_NAME, rules.node_options())?;
     let t = |n: &str| ra.resolve_topic(&name, n);
     let cmd_topic = t("effort_controller/commands");
+    dds::limit_sample_size(&cmd_topic, "effort_commands", dds::SMALL_MAX_BYTES);
     let tp = dds::topic(&node, &cmd_topic, "std_msgs", "Float64MultiArray", &qos::RELIABLE10)?;
     let cmd_sub: Subscription<msgs::Float64MultiArray> =
         node.create_subscription(&tp, Some(qos::RELIABLE10)).map_err(|e| format!("subscribe {cmd_topic}: {e:?}"))?;

@@ -64,18 +64,21 @@ fn a_dead_reliable_reader_does_not_block_a_keep_last_writer() {
         .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/tools/netns-run").to_string());
     assert!(std::path::Path::new(&netns).exists(), "no netns-run at {netns} (set NETNS_RUN)");
     let exe = std::env::current_exe().unwrap();
-    for mode in ["0", "1"] {
+    // (replace switch, our participant lease): upstream; the patch; upstream writer with
+    // the short lease (the dead reader's participant is dropped within ~2 s)
+    for (mode, lease) in [("0", "0"), ("1", "1500"), ("0", "1500")] {
         let out = Command::new("timeout")
             .args(["120", &netns])
             .arg(&exe)
             .args([TEST, "--exact", "--nocapture", "--test-threads=1"])
             .env("RUSTDDS_KEEP_LAST_REPLACE", mode)
+            .env("RUSTDDS_PARTICIPANT_LEASE_MS", lease)
             .env("HSMC_KLR_ROLE", "writer")
             .output()
             .expect("run the test under netns-run");
         let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-        println!("--- RUSTDDS_KEEP_LAST_REPLACE={mode}\n{text}");
-        assert!(out.status.success(), "RUSTDDS_KEEP_LAST_REPLACE={mode}: child failed: {text}");
+        println!("--- RUSTDDS_KEEP_LAST_REPLACE={mode} RUSTDDS_PARTICIPANT_LEASE_MS={lease}\n{text}");
+        assert!(out.status.success(), "RUSTDDS_KEEP_LAST_REPLACE={mode} RUSTDDS_PARTICIPANT_LEASE_MS={lease}: child failed: {text}");
         assert!(text.contains("1 passed"), "RUSTDDS_KEEP_LAST_REPLACE={mode}: the child ran no test: {text}");
     }
 }
@@ -100,6 +103,9 @@ fn reader_forever() {
 
 fn exercise() {
     let patched = std::env::var("RUSTDDS_KEEP_LAST_REPLACE").map(|v| v != "0" && v != "off").unwrap_or(true);
+    let short_lease = std::env::var("RUSTDDS_PARTICIPANT_LEASE_MS").map(|v| v != "0" && v != "off").unwrap_or(true);
+    // the lease run writes 3 s: the dead participant must be dropped within it
+    let n_writes = if !patched && short_lease { 2 * N } else { N };
     let dpw = DomainParticipant::new(0).expect("writer participant");
     let dpr = DomainParticipant::new(0).expect("live reader participant");
     let tw = dpw.create_topic(TOPIC.into(), "Sample".into(), &qos(), TopicKind::NoKey).unwrap();
@@ -160,8 +166,10 @@ fn exercise() {
     let replaced0 = rustdds::bounds_stats().keep_last_replaced_unacked;
     let got0 = got;
     let (mut failed, mut slow, mut max_write) = (0u32, 0u32, Duration::ZERO);
+    let mut last_fail: Option<Duration> = None;
+    let mut got_at_end_of_stall = None;
     let start = Instant::now();
-    for k in 0..N {
+    for k in 0..n_writes {
         let deadline = start + Duration::from_millis(u64::from(k));
         if let Some(d) = deadline.checked_duration_since(Instant::now()) {
             std::thread::sleep(d);
@@ -176,6 +184,8 @@ fn exercise() {
         }
         if !ok {
             failed += 1;
+            last_fail = Some(start.elapsed());
+            got_at_end_of_stall = Some(got);
         }
         drain(&mut got);
     }
@@ -186,20 +196,32 @@ fn exercise() {
     }
     let delivered = got - got0;
     let replaced = rustdds::bounds_stats().keep_last_replaced_unacked - replaced0;
+    let writes_after_stall = got - got_at_end_of_stall.unwrap_or(got);
     println!(
-        "keep_last_replace: patch on={patched}: {N} writes at 1 kHz after SIGKILL of a reliable reader (window {WINDOW}): \
+        "keep_last_replace: patch on={patched}, short lease={short_lease}: last failed write {:.2} s after the kill, \
+         live reader got {writes_after_stall} after it",
+        last_fail.map_or(0.0, |d| d.as_secs_f64())
+    );
+    println!(
+        "keep_last_replace: patch on={patched}: {n_writes} writes at 1 kHz after SIGKILL of a reliable reader (window {WINDOW}): \
          {failed} failed, {slow} blocked > 0.9 ms (max {:.2} ms); live reader got {delivered} ({:.1} %); \
          {replaced} unacknowledged samples replaced",
         max_write.as_secs_f64() * 1e3,
-        100.0 * f64::from(delivered) / f64::from(N)
+        100.0 * f64::from(delivered) / f64::from(n_writes)
     );
     if patched {
         assert_eq!(failed, 0, "a write failed with the patch on");
-        assert!(delivered >= N * 95 / 100, "the live reader got only {delivered} of {N}");
+        assert!(delivered >= n_writes * 95 / 100, "the live reader got only {delivered} of {n_writes}");
         assert!(replaced > 0, "the dead reader's unacknowledged samples must have been replaced");
+    } else if short_lease {
+        // upstream writer, our 1.5 s lease announced by the dead reader: the stall ends
+        // when its participant is dropped (lease + the 250 ms lease check)
+        let lf = last_fail.expect("the window must have filled before the lease expired").as_secs_f64();
+        assert!(lf <= 2.3, "the dead reader was dropped only {lf:.2} s after the kill (lease 1.5 s)");
+        assert!(writes_after_stall >= 500, "the stream did not resume after the lease ({writes_after_stall} delivered)");
     } else {
         // the finding of issue 11 reproduced on upstream behaviour
-        assert!(failed >= N / 2, "upstream behaviour: expected the stall (writes failing), got {failed} failures of {N}");
-        assert!(delivered < N / 2, "upstream behaviour: expected the live reader starved, it got {delivered}");
+        assert!(failed >= n_writes / 2, "upstream behaviour: expected the stall (writes failing), got {failed} failures of {n_writes}");
+        assert!(delivered < n_writes / 2, "upstream behaviour: expected the live reader starved, it got {delivered}");
     }
 }

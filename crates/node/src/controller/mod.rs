@@ -121,8 +121,9 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
     let t = |n: &str| ra.resolve_topic(&name, n);
     let e = |x: String| (x, 1u8);
     macro_rules! sub {
-        ($T:ty, $topic:expr, $pkg:expr, $ty:expr, $q:expr) => {{
+        ($T:ty, $topic:expr, $pkg:expr, $ty:expr, $q:expr, $key:expr, $max:expr) => {{
             let full = t($topic);
+            dds::limit_sample_size(&full, $key, $max);
             let tp = dds::topic(&node, &full, $pkg, $ty, &$q).map_err(e)?;
             node.create_subscription::<$T>(&tp, Some($q)).map_err(|x| e(format!("subscribe {full}: {x:?}")))?
         }};
@@ -134,14 +135,14 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
             node.create_publisher::<$T>(&tp, Some($q)).map_err(|x| e(format!("publish {full}: {x:?}")))?
         }};
     }
-    let js_sub = sub!(msgs::JointState, "joint_states", "sensor_msgs", "JointState", qos::SENSOR_READER);
-    let wr_sub = sub!(msgs::WrenchStamped, "wrench", "geometry_msgs", "WrenchStamped", qos::SENSOR_READER);
+    let js_sub = sub!(msgs::JointState, "joint_states", "sensor_msgs", "JointState", qos::SENSOR_READER, "joint_states", dds::JOINT_STATE_MAX_BYTES);
+    let wr_sub = sub!(msgs::WrenchStamped, "wrench", "geometry_msgs", "WrenchStamped", qos::SENSOR_READER, "wrench", dds::WRENCH_MAX_BYTES);
     let io = receiver::Io {
-        sp_force: sub!(msgs::Float64, "hybrid_smc/force_setpoint", "std_msgs", "Float64", qos::RELIABLE10),
-        sp_pos: sub!(msgs::PointStamped, "hybrid_smc/position_setpoint", "geometry_msgs", "PointStamped", qos::RELIABLE10),
-        sp_joint: sub!(msgs::Float64MultiArray, "hybrid_smc/joint_setpoint", "std_msgs", "Float64MultiArray", qos::RELIABLE10),
-        sp_hyb: sub!(msgs::HybridSetpoint, "hybrid_smc/setpoint", "hybrid_smc_msgs", "HybridSetpoint", qos::RELIABLE10),
-        rearm: sub!(msgs::Empty, "hybrid_smc/rearm", "std_msgs", "Empty", qos::RELIABLE10),
+        sp_force: sub!(msgs::Float64, "hybrid_smc/force_setpoint", "std_msgs", "Float64", qos::RELIABLE10, "force_setpoint", dds::SMALL_MAX_BYTES),
+        sp_pos: sub!(msgs::PointStamped, "hybrid_smc/position_setpoint", "geometry_msgs", "PointStamped", qos::RELIABLE10, "position_setpoint", dds::SMALL_MAX_BYTES),
+        sp_joint: sub!(msgs::Float64MultiArray, "hybrid_smc/joint_setpoint", "std_msgs", "Float64MultiArray", qos::RELIABLE10, "joint_setpoint", dds::SMALL_MAX_BYTES),
+        sp_hyb: sub!(msgs::HybridSetpoint, "hybrid_smc/setpoint", "hybrid_smc_msgs", "HybridSetpoint", qos::RELIABLE10, "setpoint", dds::SMALL_MAX_BYTES),
+        rearm: sub!(msgs::Empty, "hybrid_smc/rearm", "std_msgs", "Empty", qos::RELIABLE10, "rearm", dds::SMALL_MAX_BYTES),
     };
     let cmd_pub: Publisher<Float64MultiArrayOut> = publ!(Float64MultiArrayOut, "effort_controller/commands", "std_msgs", "Float64MultiArray", qos::RELIABLE10);
     let state_pub: Publisher<ControllerState> = publ!(ControllerState, "hybrid_smc/state", "hybrid_smc_msgs", "ControllerState", qos::RELIABLE10);

@@ -153,6 +153,17 @@ pub fn reporter(
             for r in Reject::ALL {
                 values.push(kv(&format!("rejected.{}", r.name()), stats.counters.get(r).to_string()));
             }
+            // samples RustDDS refused for their size before decoding (crate::dds limits)
+            let mut oversize = 0;
+            for (k, v) in crate::dds::oversize_refused() {
+                oversize += v;
+                values.push(kv(&format!("rejected.{k}"), v.to_string()));
+            }
+            values.push(kv("rejected_oversize", oversize.to_string()));
+            // the vendored RustDDS's bounds (vendor/rustdds/HYBRID_SMC_PATCH.md, part 2)
+            let b = rustdds::bounds_stats();
+            values.push(kv("dds.keep_last_replaced_unacked", b.keep_last_replaced_unacked.to_string()));
+            values.push(kv("dds.participants_ignored", b.participants_ignored.to_string()));
             let s = snap.latest();
             let (level, message) = match s.safety.map(|x| x.state) {
                 None | Some(safety::State::Inactive) => (1u8, "waiting for joint_states and wrench".to_string()),
