@@ -32,8 +32,13 @@ extras_stamp=$PREFIX/.hybrid-smc-extras-$(echo "${EXTRAS[*]}" | sha256sum | cut 
 build_extras() {
   [ -f "$extras_stamp" ] && return 0
   log "building ${EXTRAS[*]} into $PREFIX"
-  ( set +u; . "$PREFIX/setup.bash"; cd "$PREFIX.ws"
+  # colcon lives in the prefix's venv; the extras' test-only dependencies, which
+  # build-jazzy.sh does not build, are ignored (colcon refuses unbuilt workspace deps)
+  ( set +u; . "$PREFIX/setup.bash"; export PATH=$PREFIX/venv/bin:$PATH; cd "$PREFIX.ws"
     colcon build --base-paths src --merge-install --install-base "$PREFIX" --packages-select "${EXTRAS[@]}" \
+      --packages-ignore ament_pycodestyle ament_cppcheck ament_cpplint ament_lint_auto ament_uncrustify \
+        ament_cmake_cppcheck ament_cmake_cpplint ament_cmake_uncrustify ament_lint_common \
+        ros2lifecycle_test_fixtures test_msgs \
       --event-handlers console_cohesion- status- ) >"$PREFIX.extras.log" 2>&1 || {
     tail -20 "$PREFIX.extras.log" >&2; log "extras build failed, log $PREFIX.extras.log"; exit 1; }
   touch "$extras_stamp"
