@@ -41,10 +41,13 @@ build_extras() {
         ros2lifecycle_test_fixtures test_msgs \
       --event-handlers console_cohesion- status- ) >"$PREFIX.extras.log" 2>&1 || {
     tail -20 "$PREFIX.extras.log" >&2; log "extras build failed, log $PREFIX.extras.log"; exit 1; }
+  # colcon rewrote setup.bash: put back build-jazzy.sh's environment (venv on PATH, RMW)
+  grep -q local_setup.extra.sh "$PREFIX/setup.bash" || echo ". \"$PREFIX/local_setup.extra.sh\"" >> "$PREFIX/setup.bash"
   touch "$extras_stamp"
 }
 if [ -f "$PREFIX/.hybrid-smc-complete" ] && have_fastrtps "$PREFIX"; then
   build_extras
+  grep -q local_setup.extra.sh "$PREFIX/setup.bash" || echo ". \"$PREFIX/local_setup.extra.sh\"" >> "$PREFIX/setup.bash"
   log "cached build $PREFIX"; echo "$PREFIX/setup.bash"; exit 0
 fi
 if [ "${HYBRID_SMC_ROS_NO_BUILD:-}" = 1 ]; then
