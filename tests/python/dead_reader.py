@@ -111,6 +111,10 @@ class Rig:
         want = stepped if expect_running and all_running and stepped > 0 else a.rate * a.observe
         gaps = [b - x for x, b in zip([t0] + times, times + [end])]
         max_gap = max(gaps) if gaps else a.observe
+        if gaps:
+            i = gaps.index(max_gap)
+            at = ([t0] + times)[i] - t0
+            print(f"  info {what}: longest gap starts {at:.2f} s after the kill", flush=True)
         self.check(got >= 0.95 * want, f"{what}: {got} commands reached the other reader in {a.observe:.0f} s "
                                        f"({100.0 * got / want:.1f} % of {want:.0f} periods with a torque to send; ≥ 95 %)")
         self.check(max_gap <= 0.1, f"{what}: longest gap between commands {max_gap * 1e3:.1f} ms (≤ 100 ms)")
@@ -134,7 +138,17 @@ class Rig:
         if not self.check("READY" in line, "the Cyclone subscriber matched and received commands"):
             child.kill()
             return
-        time.sleep(0.5)
+        # let the joining participant's discovery settle first: it is not what this
+        # part measures (on main e01e300 a joining Cyclone participant was seen to stall
+        # both nodes ≈ 0.2 s; docs/SAFETY.md)
+        join_phases = set()
+        end_join = time.monotonic() + 3.0
+        while time.monotonic() < end_join:
+            s = self.dm.latest_state()
+            if s:
+                join_phases.add(s[1])
+            time.sleep(0.02)
+        print(f"  info phases while the subscriber joined: {sorted(join_phases)}", flush=True)
         t0 = time.monotonic()
         child.send_signal(signal.SIGKILL)
         child.wait()
