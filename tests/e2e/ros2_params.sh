@@ -37,12 +37,14 @@ params() {
   r2 param_dump_sim 30 ros2 param dump $S
   cp "$RLOG/param_dump_controller.out" "$RLOG/controller-dump.yaml"
   cp "$RLOG/param_dump_sim.out" "$RLOG/sim-dump.yaml"
-  python3 - "$RLOG/controller-dump.yaml" <<'PY'
+  why=$(python3 - "$RLOG/controller-dump.yaml" 2>&1 <<'PY'
 import sys, yaml
 d = yaml.safe_load(open(sys.argv[1]))["/hybrid_smc_controller"]["ros__parameters"]
 assert d["gains"]["k2"] == 20.0 and d["gains"]["wm"] == [50.0, 30.0, 5.0], d["gains"]
+print("gains.k2 20.0, gains.wm [50, 30, 5]")
 PY
-  check param_dump_has_live_values $? "gains.k2 20.0, gains.wm [50, 30, 5]"
+)
+  check param_dump_has_live_values $? "$(echo "$why" | tail -1)"
 
   # services; the controller's log of the call must reach /rosout
   timeout -s INT 12 ros2 topic echo /rosout rcl_interfaces/msg/Log >"$RLOG/rosout.out" 2>"$RLOG/rosout.err" &

@@ -18,7 +18,7 @@ strip() { sed -E 's/[[:space:]]+#[^"]*$//; s/[[:space:]]+$//; s/^[[:space:]]+//'
 # every ros2 command line in the READMEs' code is a line of the block
 missing=$(for f in README.md crates/node/README.md tests/rclpy/README.md; do
   awk '/^```/ {code = !code; next} code || /^    / {print}' "$ROOT/$f" | strip | grep -E '^ros2 ' | while IFS= read -r l; do
-    strip <"$block" | grep -qxF -- "$l" || echo "$f: $l"; done; done)
+    strip <"$block" | grep -qxF -- "$l" || echo "$f: $l"; done; done || true)
 [ -z "$missing" ]; check readme_ros2_lines_all_tested $? "$(echo "$missing" | head -3 | tr '\n' ';')"
 
 # the block's last combined setpoint: where the loop must end up
@@ -72,7 +72,12 @@ readme_block() {
     elif grep -Eiq 'failed|error|traceback' "$RLOG/readme_$n.out"; then check "readme_line_$n" 1 "$(cat "$RLOG/readme_$n.cmd") :: $(grep -Eim1 'failed|error|traceback' "$RLOG/readme_$n.out")"
     else check "readme_line_$n" 0 "$(cut -c1-90 "$RLOG/readme_$n.cmd")"; fi
   done
-  grep -q 'success=True' "$RLOG"/readme_*.out; check readme_service_calls_succeed $? ""
+  for n in $(seq "$i"); do
+    if grep -q '^ros2 service call' "$RLOG/readme_$n.cmd"; then
+      grep -q 'success=True' "$RLOG/readme_$n.out"
+      check "readme_line_${n}_success_true" $? "$(grep -m1 -o 'Trigger_Response(.*' "$RLOG/readme_$n.out" | cut -c1-120)"
+    fi
+  done
   [ -s "$RLOG/final_state.out" ] && cp "$RLOG/final_state.out" "$RLOG/state.out" \
     && why=$(state_py "'%s force %.3f setpoint %s tool %.4f %.4f phase %s' % ('ok' if abs(s['force'] - $SP_F) <= max(0.05 * $SP_F, 0.5) and s['force_setpoint'] == $SP_F and abs(s['tool_position']['x'] - $SP_X) < 0.005 and abs(s['tool_position']['y'] - $SP_Y) < 0.005 else 'no', s['force'], s['force_setpoint'], s['tool_position']['x'], s['tool_position']['y'], s['phase_name'])" 2>&1)
   [ "${why%% *}" = ok ]; check readme_converged_to_last_setpoint $? "${why:-no state}"

@@ -139,10 +139,9 @@ for_each_rmw() {
     echo "== $NAME on $rmw"
     ros2 daemon stop >/dev/null 2>&1 || true
     ros2 daemon start >"$RLOG/daemon.out" 2>&1 || check daemon_start 1 "$(cat "$RLOG/daemon.out")"
-    # FN runs with errexit off (a failed check is recorded, the next one still runs)
-    local rc=0
-    "$fn" || rc=$?
-    [ $rc -eq 0 ] || check "$fn" 1 "stopped early (exit $rc)"
+    # FN runs with errexit off: a failed check is recorded and the next one still runs; a
+    # failed precondition (start_nodes) is recorded by itself and FN returns early
+    "$fn" || true
     stop_nodes
     ros2 daemon stop >/dev/null 2>&1 || true
   done
