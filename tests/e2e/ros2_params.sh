@@ -19,14 +19,19 @@ params() {
     grep -qx "  $p" "$RLOG/param_list_sim.out"; check "param_list_sim_has_$p" $? ""
   done
   r2 param_get_k2 30 ros2 param get $C gains.k2 && has param_get_k2 '^Double value is: 30\.0$'
-  r2 param_get_wm 30 ros2 param get $C gains.wm && has param_get_wm 'Double array value is: .*60\.0, 30\.0, 5\.0'
+  r2 param_get_wm 30 ros2 param get $C gains.wm && has param_get_wm '^Double values are: \[60\.0, 30\.0, 5\.0\]$'
   r2 param_get_sim_rate 30 ros2 param get $S rate_hz && has param_get_sim_rate '^Double value is: 1000\.0$'
   r2 param_get_sim_mode 30 ros2 param get $S mode && has param_get_sim_mode '^String value is: realtime$'
   r2 param_set_k2 30 ros2 param set $C gains.k2 20.0 && has param_set_k2 '^Set parameter successful$'
   r2 param_get_k2_after 30 ros2 param get $C gains.k2 && has param_get_k2_after '^Double value is: 20\.0$'
   r2 param_set_wm 30 ros2 param set $C gains.wm "[50.0, 30.0, 5.0]" && has param_set_wm '^Set parameter successful$'
-  r2 param_set_k2_bad 30 ros2 param set $C gains.k2 -1.0 && has param_set_k2_bad '^Setting parameter failed'
-  r2 param_set_read_only 30 ros2 param set $C rate_hz 500.0 && has param_set_read_only '^Setting parameter failed'
+  # refusals: `ros2 param set` prints "Setting parameter failed: <reason>" on stderr (exit 0)
+  r2q param_set_k2_bad 30 ros2 param set $C gains.k2 -1.0
+  grep -q "^Setting parameter failed: parameter 'gains.k2': -1 is outside the allowed range" "$RLOG/param_set_k2_bad.err"
+  check param_set_k2_bad_refused $? "$(head -1 "$RLOG/param_set_k2_bad.err")"
+  r2q param_set_read_only 30 ros2 param set $C rate_hz 500.0
+  grep -q "^Setting parameter failed: parameter 'rate_hz' is applied at start only" "$RLOG/param_set_read_only.err"
+  check param_set_read_only_refused $? "$(head -1 "$RLOG/param_set_read_only.err")"
   r2 param_describe_force_max 30 ros2 param describe $C limits.force_max
   has param_describe_force_max 'Type: double'
   grep -q 'Description: .\+' "$RLOG/param_describe_force_max.out" && grep -q 'Min value' "$RLOG/param_describe_force_max.out" \

@@ -165,6 +165,14 @@ start_nodes() {
     >"$RLOG/controller.log" 2>&1 &
   CTL_PID=$!
   wait_state 20 || { check start_nodes 1 "no /hybrid_smc/state within 20 s (logs $RLOG/*.log)"; return 1; }
+  # a safety fault in the first seconds (seen under heavy CPU load: joint_velocity_limit
+  # after overruns) is a failed check of its own; re-armed so that the other checks still run
+  sleep 1.5
+  r2q state 10 ros2 topic echo --once /hybrid_smc/state
+  if grep -q 'phase_name: faulted' "$RLOG/state.out"; then
+    check start_without_fault 1 "$(grep phase_name "$RLOG/state.out"), overruns $(grep overruns "$RLOG/state.out"); re-armed"
+    r2q rearm_after_start 20 ros2 service call /hybrid_smc_controller/rearm std_srvs/srv/Trigger
+  fi
 }
 
 # wait_state SECS: one /hybrid_smc/state sample (needs ros2_msgs) within SECS
