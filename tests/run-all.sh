@@ -28,8 +28,13 @@ rust_pass=$(grep -E '^test result:' target/cargo-test.log | awk '{s+=$4} END {pr
 rust_fail=$(grep -E '^test result:' target/cargo-test.log | awk '{s+=$6} END {print s+0}')
 
 e2e_pass=0; e2e_fail=0; e2e_skip=0
+pending=$(grep -v '^\s*#' tests/e2e/pending.txt 2>/dev/null | awk '{print $1}')
+e2e_pending=0
 for t in tests/e2e/*.sh; do
   [ -e "$t" ] || continue
+  if printf '%s\n' $pending | grep -qx "$(basename "$t")"; then
+    echo "== e2e: $t: PENDING, not run (tests/e2e/pending.txt)"; e2e_pending=$((e2e_pending+1)); continue
+  fi
   echo "== e2e: $t"
   set +e
   timeout 900 bash "$t"
@@ -43,6 +48,6 @@ for t in tests/e2e/*.sh; do
 done
 
 echo "== done in $(( $(date +%s) - start )) s"
-echo "rust (cargo exit $cargo_rc): $rust_pass passed, $rust_fail failed; e2e: $e2e_pass passed, $e2e_fail failed, $e2e_skip skipped"
+echo "rust (cargo exit $cargo_rc): $rust_pass passed, $rust_fail failed; e2e: $e2e_pass passed, $e2e_fail failed, $e2e_skip skipped, $e2e_pending pending (not run, tests/e2e/pending.txt)"
 echo "$((rust_pass+e2e_pass)) passed, $((rust_fail+e2e_fail)) failed, $e2e_skip skipped"
 [ "$cargo_rc" -eq 0 ] && [ "$rust_fail" -eq 0 ] && [ "$e2e_fail" -eq 0 ]

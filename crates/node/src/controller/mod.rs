@@ -213,6 +213,12 @@ fn run(c: Configured) -> Result<(), (String, u8)> {
     };
     let ctl_thread = std::thread::Builder::new().name("control".into()).spawn(move || ctl.run()).map_err(|x| e(x.to_string()))?;
     let ctl_result = ctl_thread.join().unwrap_or(Err("control thread panicked".into()));
+    if stats.lifecycle.state() == control::LifecycleState::Finalized {
+        // `ros2 lifecycle set … shutdown`: let ros-lifecycle send its reply (and the reliable
+        // writer repair it) before the participant goes away; without this wait the
+        // rmw_fastrtps client never got it
+        std::thread::sleep(Duration::from_millis(500));
+    }
     stop.store(true, Ordering::SeqCst);
     let _ = rx.join();
     let _ = srv.join();
