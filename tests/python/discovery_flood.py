@@ -15,16 +15,13 @@ RUSTDDS_NEW_PARTICIPANTS_PER_S=0 (upstream) the table grows by every prefix.
 import argparse
 import os
 import random
-import signal
 import socket
 import struct
-import subprocess
 import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fault_dds as F  # noqa: E402
-from oversize_input import rss_mb  # noqa: E402
 
 
 def spdp_datagram(prefix, port=7410, ip=(127, 0, 0, 1)):
@@ -60,23 +57,14 @@ def main():
     ap.add_argument("--settle-mb", type=float, default=10.0)
     ap.add_argument("--peak-mb", type=float, default=20.0)
     a = ap.parse_args()
-    failures = []
-
-    def check(cond, what):
-        print(("  ok   " if cond else "  FAIL ") + what, flush=True)
-        if not cond:
-            failures.append(what)
-
-    log = open(f"{a.logdir}/controller.log", "w")
-    cmd = [a.bin, "controller", "--ros-args", "-p", "diagnostics_rate_hz:=5.0"]
-    print("  $ " + " ".join(cmd), flush=True)
-    ctl = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    check = F.Checks()
+    ctl = F.start_lone_controller(a.bin, a.logdir)
     peer = F.Peer()
     dm = F.DiagMonitor(peer)
     try:
         check(dm.wait_diag(20), "controller publishes /diagnostics")
         time.sleep(3.0)
-        quiet = rss_mb(ctl.pid)
+        quiet = F.rss_mb(ctl.pid)
         ign0 = dm.counter("dds.participants_ignored")
         s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         s.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 1)
@@ -91,16 +79,16 @@ def main():
             except OSError:
                 time.sleep(0.001)
             if i % 1000 == 0:
-                peak = max(peak, rss_mb(ctl.pid))
+                peak = max(peak, F.rss_mb(ctl.pid))
                 lag = (i / a.rate) - (time.monotonic() - t0)
                 if lag > 0:
                     time.sleep(lag)
         flood_s = time.monotonic() - t0
         end = time.monotonic() + a.settle
         while time.monotonic() < end:
-            peak = max(peak, rss_mb(ctl.pid))
+            peak = max(peak, F.rss_mb(ctl.pid))
             time.sleep(0.05)
-        after = rss_mb(ctl.pid)
+        after = F.rss_mb(ctl.pid)
         n0 = dm.n
         alive = dm.wait_diag(5, after=n0)
         ign = dm.counter("dds.participants_ignored")
@@ -111,15 +99,10 @@ def main():
         check(peak - quiet <= a.peak_mb, f"RSS peak +{peak - quiet:.1f} MB ≤ {a.peak_mb:.0f} MB during the flood")
         check(after - quiet <= a.settle_mb, f"RSS {a.settle:.0f} s after the flood +{after - quiet:.1f} MB ≤ {a.settle_mb:.0f} MB")
     finally:
-        if ctl.poll() is None:
-            ctl.send_signal(signal.SIGINT)
-            try:
-                ctl.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                ctl.kill()
+        F.stop_process(ctl)
         dm.close()
-    if failures:
-        print(f"discovery_flood: {len(failures)} check(s) failed")
+    if check.failures:
+        print(f"discovery_flood: {len(check.failures)} check(s) failed")
         return 1
     print("discovery_flood: all checks passed")
     return 0

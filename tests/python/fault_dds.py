@@ -6,6 +6,8 @@ nodes use them (crates/node/src/qos.rs), and small helpers.
 Every process that imports this opens a DDS participant: run it under netns-run.
 """
 import math
+import signal
+import subprocess
 import threading
 import time
 from dataclasses import dataclass, field
@@ -198,3 +200,45 @@ class DiagMonitor:
     def close(self):
         self.c1.stop.set()
         self.c2.stop.set()
+
+
+def rss_mb(pid):
+    """Resident set size of process `pid` in MB (/proc/<pid>/status VmRSS), NaN if gone."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return float("nan")
+
+
+class Checks:
+    """Named pass/fail checks, printed as they are made; `failures` keeps the failed ones."""
+
+    def __init__(self):
+        self.failures = []
+
+    def __call__(self, cond, what):
+        print(("  ok   " if cond else "  FAIL ") + what, flush=True)
+        if not cond:
+            self.failures.append(what)
+
+
+def start_lone_controller(binary, logdir):
+    """The controller alone (no simulator), /diagnostics at 5 Hz, log in logdir/controller.log."""
+    log = open(f"{logdir}/controller.log", "w")
+    cmd = [binary, "controller", "--ros-args", "-p", "diagnostics_rate_hz:=5.0"]
+    print("  $ " + " ".join(cmd), flush=True)
+    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+
+
+def stop_process(p, timeout=10):
+    """SIGINT, then SIGKILL after `timeout` s."""
+    if p.poll() is None:
+        p.send_signal(signal.SIGINT)
+        try:
+            p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            p.kill()

@@ -14,8 +14,6 @@ of quiet afterwards. With RUSTDDS_MAX_SAMPLE_BYTES=0 (no limits, upstream) it fa
 """
 import argparse
 import os
-import signal
-import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
@@ -40,16 +38,6 @@ class BigEmpty(IdlStruct, typename="std_msgs::msg::dds_::Empty_"):
     blob: sequence[uint8] = field(default_factory=list)
 
 
-def rss_mb(pid):
-    try:
-        with open(f"/proc/{pid}/status") as f:
-            for line in f:
-                if line.startswith("VmRSS:"):
-                    return int(line.split()[1]) / 1024.0
-    except OSError:
-        pass
-    return float("nan")
-
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -61,17 +49,8 @@ def main():
     ap.add_argument("--peak-mb", type=float, default=40.0)
     a = ap.parse_args()
 
-    failures = []
-
-    def check(cond, what):
-        print(("  ok   " if cond else "  FAIL ") + what, flush=True)
-        if not cond:
-            failures.append(what)
-
-    log = open(f"{a.logdir}/controller.log", "w")
-    cmd = [a.bin, "controller", "--ros-args", "-p", "diagnostics_rate_hz:=5.0"]
-    print("  $ " + " ".join(cmd), flush=True)
-    ctl = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    check = F.Checks()
+    ctl = F.start_lone_controller(a.bin, a.logdir)
     peer = F.Peer()
     dm = F.DiagMonitor(peer)
     big_f = F.Peer()  # the shadow types in their own participant
@@ -94,25 +73,25 @@ def main():
         ok = dm.wait_diag(20)
         check(ok, "controller publishes /diagnostics")
         time.sleep(3.0)
-        quiet = rss_mb(ctl.pid)
+        quiet = F.rss_mb(ctl.pid)
         print(f"  info quiet RSS {quiet:.1f} MB", flush=True)
         peak = quiet
         t0 = time.monotonic()
         for i in range(a.count):
             for k, w, msg in writers:
                 w.write(msg)
-                peak = max(peak, rss_mb(ctl.pid))
+                peak = max(peak, F.rss_mb(ctl.pid))
                 time.sleep(0.1)
         # let the transfers finish (reliable writers repair), sampling the peak
         end = time.monotonic() + 6.0
         while time.monotonic() < end:
-            peak = max(peak, rss_mb(ctl.pid))
+            peak = max(peak, F.rss_mb(ctl.pid))
             time.sleep(0.05)
         attack_s = time.monotonic() - t0
         del writers
         time.sleep(2.0)
         dm.wait_diag(5)
-        after = rss_mb(ctl.pid)
+        after = F.rss_mb(ctl.pid)
         check(ctl.poll() is None, "controller still running")
         print(f"  info RSS quiet {quiet:.1f} MB, peak {peak:.1f} MB during {attack_s:.1f} s of attack, after {after:.1f} MB", flush=True)
         check(peak - quiet <= a.peak_mb, f"RSS peak {peak:.1f} MB ≤ quiet {quiet:.1f} + {a.peak_mb:.0f} MB during the attack")
@@ -122,15 +101,10 @@ def main():
             check(v >= 1, f"/diagnostics rejected.{k}_oversize = {v} (≥ 1: refused and counted)")
         print(f"  info rejected_oversize total {dm.counter('rejected_oversize')}", flush=True)
     finally:
-        if ctl.poll() is None:
-            ctl.send_signal(signal.SIGINT)
-            try:
-                ctl.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                ctl.kill()
+        F.stop_process(ctl)
         dm.close()
-    if failures:
-        print(f"oversize_input: {len(failures)} check(s) failed")
+    if check.failures:
+        print(f"oversize_input: {len(check.failures)} check(s) failed")
         return 1
     print("oversize_input: all checks passed")
     return 0
